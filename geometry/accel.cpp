@@ -15,9 +15,16 @@ namespace {
 
 struct Object {
   TriangleMesh mesh;
-  std::vector<Trs> steps;     // instanced objects only
-  RTCScene local = nullptr;   // the instanced mesh's own scene
-  RTCGeometry top = nullptr;  // what the main scene holds (kept to attach to probe scenes)
+  std::vector<Trs> steps;           // instanced objects only
+  RTCGeometry triangles = nullptr;  // the mesh's triangles (object space when instanced)
+  RTCScene local = nullptr;         // the instanced mesh's own scene (main-scene rays)
+  RTCGeometry top = nullptr;        // what the main scene holds: `triangles`, or the instance
+  // Instanced objects of a subsurface set: a second child scene and instance for the probe
+  // scene. Embree runs a context filter only in scenes built with
+  // RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION, child scenes of instances included, and ROBUST
+  // is per scene too; a separate child keeps both flags off the main scene's traversal.
+  RTCScene probe_local = nullptr;
+  RTCGeometry probe_top = nullptr;
   int set = -1;
 };
 
@@ -82,6 +89,24 @@ RTCGeometry make_triangles(const TriangleMesh& m, size_t& bytes) {
   return g;
 }
 
+/// An instance of `child` moving through the TRS `steps` (one Embree time step each).
+RTCGeometry make_instance(RTCScene child, const std::vector<Trs>& steps) {
+  RTCGeometry inst = rtcNewGeometry(embree_device(), RTC_GEOMETRY_TYPE_INSTANCE);
+  rtcSetGeometryInstancedScene(inst, child);
+  rtcSetGeometryTimeStepCount(inst, unsigned(steps.size()));
+  for (size_t k = 0; k < steps.size(); ++k) {
+    RTCQuaternionDecomposition qd;
+    rtcInitQuaternionDecomposition(&qd);
+    const Trs& t = steps[k];
+    rtcQuaternionDecompositionSetScale(&qd, t.scale.x, t.scale.y, t.scale.z);
+    rtcQuaternionDecompositionSetQuaternion(&qd, t.rotate.w, t.rotate.x, t.rotate.y, t.rotate.z);
+    rtcQuaternionDecompositionSetTranslation(&qd, t.translate.x, t.translate.y, t.translate.z);
+    rtcSetGeometryTransformQuaternion(inst, unsigned(k), &qd);
+  }
+  rtcCommitGeometry(inst);
+  return inst;
+}
+
 void to_embree(const Ray& r, RTCRay& er) {
   er.org_x = r.o.x;
   er.org_y = r.o.y;
@@ -127,8 +152,11 @@ Accel::~Accel() {
   for (RTCScene p : impl_->probe_scenes)
     if (p) rtcReleaseScene(p);
   for (auto& o : impl_->objects) {
-    if (o.top) rtcReleaseGeometry(o.top);
+    if (o.probe_top) rtcReleaseGeometry(o.probe_top);
+    if (o.probe_local) rtcReleaseScene(o.probe_local);
+    if (o.top && o.top != o.triangles) rtcReleaseGeometry(o.top);
     if (o.local) rtcReleaseScene(o.local);
+    if (o.triangles) rtcReleaseGeometry(o.triangles);
   }
   if (impl_->scene) rtcReleaseScene(impl_->scene);
 }
@@ -143,7 +171,11 @@ uint32_t Accel::add(TriangleMesh mesh) {
   uint32_t id = uint32_t(impl_->objects.size());
   rtcAttachGeometryByID(impl_->scene, g, id);
   check_embree("adding a mesh");
-  impl_->objects.push_back({std::move(mesh), {}, nullptr, g});
+  Object o;
+  o.mesh = std::move(mesh);
+  o.triangles = g;
+  o.top = g;
+  impl_->objects.push_back(std::move(o));
   return id;
 }
 
@@ -153,21 +185,11 @@ uint32_t Accel::add_instance(TriangleMesh mesh, std::vector<Trs> steps) {
   RTCScene local = rtcNewScene(embree_device());
   RTCGeometry g = make_triangles(mesh, impl_->bytes);
   rtcAttachGeometryByID(local, g, 0);
-  rtcReleaseGeometry(g);
   rtcCommitScene(local);
   check_embree("building an instanced mesh");
-  RTCGeometry inst = rtcNewGeometry(embree_device(), RTC_GEOMETRY_TYPE_INSTANCE);
-  rtcSetGeometryInstancedScene(inst, local);
-  rtcSetGeometryTimeStepCount(inst, unsigned(steps.size()));
-  for (size_t k = 0; k < steps.size(); ++k) {
-    RTCQuaternionDecomposition qd;
-    rtcInitQuaternionDecomposition(&qd);
-    const Trs& t = steps[k];
-    rtcQuaternionDecompositionSetScale(&qd, t.scale.x, t.scale.y, t.scale.z);
-    rtcQuaternionDecompositionSetQuaternion(&qd, t.rotate.w, t.rotate.x, t.rotate.y, t.rotate.z);
-    rtcQuaternionDecompositionSetTranslation(&qd, t.translate.x, t.translate.y, t.translate.z);
-    rtcSetGeometryTransformQuaternion(inst, unsigned(k), &qd);
-    // Conservative world bounds: the object's bounds at each step.
+  RTCGeometry inst = make_instance(local, steps);
+  // Conservative world bounds: the object's bounds at each step.
+  for (const Trs& t : steps) {
     Transform xf = t.transform();
     for (size_t s = 0; s < mesh.time_steps(); ++s)
       for (const Vec3& p : mesh.step_positions(s)) {
@@ -176,11 +198,16 @@ uint32_t Accel::add_instance(TriangleMesh mesh, std::vector<Trs> steps) {
         impl_->hi = vmax(impl_->hi, w);
       }
   }
-  rtcCommitGeometry(inst);
   uint32_t id = uint32_t(impl_->objects.size());
   rtcAttachGeometryByID(impl_->scene, inst, id);
   check_embree("adding an instance");
-  impl_->objects.push_back({std::move(mesh), std::move(steps), local, inst});
+  Object o;
+  o.mesh = std::move(mesh);
+  o.steps = std::move(steps);
+  o.triangles = g;
+  o.local = local;
+  o.top = inst;
+  impl_->objects.push_back(std::move(o));
   return id;
 }
 
@@ -193,7 +220,7 @@ void Accel::commit() {
   rtcCommitScene(impl_->scene);
   check_embree("building the BVH");
   for (size_t id = 0; id < impl_->objects.size(); ++id) {
-    const Object& o = impl_->objects[id];
+    Object& o = impl_->objects[id];
     if (o.set < 0) continue;
     if (impl_->probe_scenes.size() <= size_t(o.set)) impl_->probe_scenes.resize(size_t(o.set) + 1, nullptr);
     RTCScene& ps = impl_->probe_scenes[size_t(o.set)];
@@ -202,7 +229,20 @@ void Accel::commit() {
       rtcSetSceneFlags(ps, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
     }
     // The same geometry (same id) as in the main scene: one copy of the vertex data.
-    rtcAttachGeometryByID(ps, o.top, unsigned(id));
+    RTCGeometry top = o.top;
+    if (!o.steps.empty()) {
+      // A rigidly moving object: its own probe child scene over the same triangles, and an
+      // instance with the same motion steps, so that probes see it at their time.
+      if (!o.probe_local) {
+        o.probe_local = rtcNewScene(embree_device());
+        rtcSetSceneFlags(o.probe_local, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+        rtcAttachGeometryByID(o.probe_local, o.triangles, 0);
+        rtcCommitScene(o.probe_local);
+        o.probe_top = make_instance(o.probe_local, o.steps);
+      }
+      top = o.probe_top;
+    }
+    rtcAttachGeometryByID(ps, top, unsigned(id));
   }
   for (RTCScene ps : impl_->probe_scenes)
     if (ps) rtcCommitScene(ps);

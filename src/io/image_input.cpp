@@ -16,24 +16,38 @@ int find_channel(const OIIO::ImageSpec& spec, const char* name) {
   return -1;
 }
 
-}  // namespace
-
-Image read_image(const std::string& path) {
+/// The first subimage's pixels as float, all channels interleaved.
+std::vector<float> read_all(const std::string& path, OIIO::ImageSpec& spec) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error(path, "", "no such image file");
 
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw Error(path, "", "cannot read image: " + OIIO::geterror());
-  const OIIO::ImageSpec spec = in->spec();
+  spec = in->spec();
   if (spec.deep) throw Error(path, "", "cannot read image: deep images are not supported");
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1)
     throw Error(path, "", "cannot read image: empty or volumetric image");
-
-  const int nch = spec.nchannels;
-  std::vector<float> buf(size_t(spec.width) * spec.height * nch);
-  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, buf.data()))
+  std::vector<float> buf(size_t(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, buf.data()))
     throw Error(path, "", "cannot read image: " + in->geterror());
   in->close();
+  return buf;
+}
+
+}  // namespace
+
+Image read_image_channels(const std::string& path) {
+  OIIO::ImageSpec spec;
+  std::vector<float> buf = read_all(path, spec);
+  Image img(spec.width, spec.height, std::vector<std::string>(spec.channelnames.begin(), spec.channelnames.end()));
+  img.pixels = std::move(buf);
+  return img;
+}
+
+Image read_image(const std::string& path) {
+  OIIO::ImageSpec spec;
+  std::vector<float> buf = read_all(path, spec);
+  const int nch = spec.nchannels;
 
   // Which file channels become R, G, B, A: by name, else by position (grey for 1-2 channels).
   int src[3] = {find_channel(spec, "R"), find_channel(spec, "G"), find_channel(spec, "B")};

@@ -14,4 +14,8 @@ namespace dermis {
 /// Throws dermis::Error naming the file for a missing, unreadable, deep or empty file.
 Image read_image(const std::string& path);
 
+/// Read the first subimage with every channel under its own name (e.g. "R", "sss.G",
+/// "motion.X"), as float, values as stored. Throws dermis::Error as read_image does.
+Image read_image_channels(const std::string& path);
+
 }  // namespace dermis
