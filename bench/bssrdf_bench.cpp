@@ -70,10 +70,8 @@ std::unique_ptr<RenderScene> make_scene(const Setup& su, uint64_t seed, int spp)
   cam.camera_to_world = Transform::look_at(
       su.eye, {0, 0, 0}, std::abs(su.eye.x) + std::abs(su.eye.z) > 0 ? Vec3{0, 1, 0} : Vec3{0, 0, -1});
   s->camera = std::make_unique<Camera>(cam, 48, 48);
-  s->materials = {su.material};
-  s->subsurface_materials = {SubsurfaceMaterial::from_desc(su.material, 0)};
-  s->mesh_material = {0};
-  s->accel.add(su.mesh);
+  s->materials = {make_material(su.material, 0)};
+  s->set_object_material(s->accel.add(su.mesh), 0);
   s->accel.set_probe_set(0, 0);
   s->accel.commit();
   LightDesc key;
@@ -117,8 +115,8 @@ MaterialDesc base_material() {
   MaterialDesc m;
   m.type = MaterialType::Subsurface;
   m.albedo = Rgb(0.8f, 0.6f, 0.5f);
-  m.subsurface.radius = Rgb(0.4f, 0.25f, 0.15f);
-  m.subsurface.boundary = SubsurfaceDesc::Boundary::Lambert;
+  m.subsurface.set_single(LobeKind::burley, Rgb(0.4f, 0.25f, 0.15f));
+  m.subsurface.boundary = BoundaryKind::lambert;
   return m;
 }
 
@@ -138,7 +136,7 @@ void probe_rate() {
   accel.set_probe_set(0, 0);
   accel.commit();
   MaterialDesc m = base_material();
-  RgbProfile prof = SubsurfaceMaterial::from_desc(m, 0).profile;
+  RgbProfile prof = make_material(m).profile_at({}, m.albedo.value);
   std::vector<Ray> rays;
   Pcg32 rng(5);
   for (int i = 0; i < 400000; ++i) {
@@ -202,23 +200,23 @@ int main(int argc, char** argv) {
   }
   std::printf("subsurface sampling strategies, 48x48 crops, %d spp, two seeds per measurement\n", g_spp);
   MaterialDesc mis = base_material(), normal = base_material();
-  normal.subsurface.axes_mis = false;
+  normal.subsurface.options.axes = ProbeAxes::normal;
   Setup flat_mis{mis, box({-8, -6, -8}, {8, 0, 8}), {0, 10, 0.001f}}, flat_n = flat_mis;
   flat_n.material = normal;
   compare("axes, flat slab", flat_n, "normal", flat_mis, "mis");
   MaterialDesc split = base_material();
-  split.subsurface.axes_split = true;
+  split.subsurface.options.axes = ProbeAxes::split;
   Setup flat_split = flat_mis;
   flat_split.material = split;
   compare("axes, flat slab (split)", flat_split, "split", flat_mis, "mis");
   // A sphere of radius ~Rmax of the red channel seen from the side: curved and perpendicular.
-  float rmax = SubsurfaceMaterial::from_desc(mis, 0).profile.rmax();
+  float rmax = make_material(mis).profile_at({}, mis.albedo.value).rmax();
   std::printf("(profile Rmax = %.3f)\n", rmax);
   Setup ball_mis{mis, uv_sphere(rmax, 128, 64), {0, 0, rmax * 10}}, ball_n = ball_mis;
   ball_n.material = normal;
   compare("axes, sphere of radius Rmax", ball_n, "normal", ball_mis, "mis");
   // A sphere of radius one red mean free path: curved everywhere at the profile's scale.
-  float mfp = mis.subsurface.radius.r;
+  float mfp = mis.subsurface.lobes[0].radius.r;
   Setup small_mis{mis, uv_sphere(mfp, 128, 64), {0, 0, mfp * 10}}, small_n = small_mis;
   small_n.material = normal;
   compare("axes, sphere of radius 1 mfp", small_n, "normal", small_mis, "mis");
@@ -226,17 +224,16 @@ int main(int argc, char** argv) {
   small_split.material = split;
   compare("axes, sphere of radius 1 mfp (split)", small_split, "split", small_mis, "mis");
   MaterialDesc lobes = base_material();
-  lobes.subsurface.profile = SubsurfaceDesc::Profile::Lobes;
-  lobes.subsurface.lobes = {{ProfileLobeDesc::Kind::Gaussian, Rgb(0.5f), Rgb(0.02f)},
-                            {ProfileLobeDesc::Kind::Gaussian, Rgb(0.3f), Rgb(0.1f)},
-                            {ProfileLobeDesc::Kind::Gaussian, Rgb(0.2f), Rgb(0.4f)}};
+  lobes.subsurface.lobes = {{LobeKind::gaussian, Rgb(0.5f), Rgb(0.02f)},
+                            {LobeKind::gaussian, Rgb(0.3f), Rgb(0.1f)},
+                            {LobeKind::gaussian, Rgb(0.2f), Rgb(0.4f)}};
   MaterialDesc widest = lobes;
-  widest.subsurface.lobes_mis = false;
+  widest.subsurface.options.lobes = LobeSampling::widest;
   Setup l_mis{lobes, box({-8, -6, -8}, {8, 0, 8}), {0, 10, 0.001f}}, l_w = l_mis;
   l_w.material = widest;
   compare("lobes, 3-lobe profile, flat slab", l_w, "widest", l_mis, "mis");
   MaterialDesc one = base_material();
-  one.subsurface.all_hits = false;
+  one.subsurface.options.hits = ProbeHits::one;
   float thin = 0.3f * rmax;
   Setup t_all{mis, box({-8, -thin, -8}, {8, 0, 8}), {0, 10, 0.001f}}, t_one = t_all;
   t_one.material = one;

@@ -344,6 +344,7 @@ SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
   Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
   s.ng = normalize(cross(e1, e2));
   s.dpdu = e1;
+  s.dpdv = cross(s.ng, e1);
   s.ns = s.ng;
   if (!m.corner_normals.empty()) {
     Vec3 n[3];
@@ -351,22 +352,35 @@ SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
     Vec3 ns = normalize(n[0] * b0 + n[1] * hit.u + n[2] * hit.v);
     if (is_finite(ns) && length_squared(ns) > 0) s.ns = ns;
   }
+  if (!m.corner_uvs.empty()) {
+    const Vec2* t = &m.corner_uvs[3 * size_t(hit.prim)];
+    s.uv = t[0] * b0 + t[1] * hit.u + t[2] * hit.v;
+    // dp = dpdu du + dpdv dv along both edges from corner 0 (pbrt's triangle derivatives).
+    Vec2 d1 = t[1] - t[0], d2 = t[2] - t[0];
+    float det = d1.x * d2.y - d1.y * d2.x;
+    if (std::abs(det) > 1e-12f) {
+      float inv = 1 / det;
+      Vec3 du = (e1 * d2.y - e2 * d1.y) * inv, dv = (e2 * d1.x - e1 * d2.x) * inv;
+      if (is_finite(du) && is_finite(dv) && length_squared(cross(du, dv)) > 0) {
+        s.dpdu = du;
+        s.dpdv = dv;
+        s.has_uv_derivatives = true;
+      }
+    }
+  } else {
+    s.uv = {hit.u, hit.v};
+  }
   if (!o.steps.empty()) {
     Transform xf = interpolate_steps(o.steps, ray.time).transform();
     s.p = xf.point(s.p);
     s.ng = normalize(xf.normal(s.ng));
     s.ns = normalize(xf.normal(s.ns));
     s.dpdu = xf.vector(s.dpdu);
+    s.dpdv = xf.vector(s.dpdv);
   }
   // The geometric normal follows the shading normal's side: OBJ normals, not the
   // winding, say which side is out.
   if (dot(s.ng, s.ns) < 0) s.ng = -s.ng;
-  if (!m.corner_uvs.empty()) {
-    const Vec2* t = &m.corner_uvs[3 * size_t(hit.prim)];
-    s.uv = t[0] * b0 + t[1] * hit.u + t[2] * hit.v;
-  } else {
-    s.uv = {hit.u, hit.v};
-  }
   return s;
 }
 

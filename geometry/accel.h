@@ -30,10 +30,14 @@ struct Hit {
 /// Surface data at a hit, in world space, at the ray's time.
 struct SurfacePoint {
   Vec3 p;
-  Vec3 ng;    ///< unit geometric normal (winding order, flipped to the shading normal's side)
-  Vec3 ns;    ///< unit shading normal (interpolated, or ng)
-  Vec3 dpdu;  ///< tangent along the first edge (for a stable shading frame)
+  Vec3 ng;  ///< unit geometric normal (winding order, flipped to the shading normal's side)
+  Vec3 ns;  ///< unit shading normal (interpolated, or ng)
+  /// dp/du and dp/dv of the triangle's UV parametrisation (world units per UV unit) when
+  /// the mesh has UVs that are not degenerate on the triangle; otherwise dpdu is the first
+  /// edge and dpdv = ng x dpdu (a stable tangent frame) and has_uv_derivatives is false.
+  Vec3 dpdu, dpdv;
   Vec2 uv;
+  bool has_uv_derivatives = false;
 };
 
 /// One traced ray, for replaying a render's rays elsewhere (the ray-rate benchmark).

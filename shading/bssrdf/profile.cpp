@@ -157,7 +157,7 @@ float Lobe::sample_radius(float u) const {
   return std::clamp(float(r), 0.0f, rmax_);
 }
 
-ChannelProfile ChannelProfile::normalized(std::vector<WeightedLobe> lobes) {
+ChannelProfile ChannelProfile::normalized(const LobeList& lobes) {
   ChannelProfile c;
   double sum = 0;
   for (const WeightedLobe& l : lobes)
@@ -192,6 +192,12 @@ int ChannelProfile::widest() const {
 Rgb RgbProfile::eval(float r) const {
   Rgb out;
   for (int c = 0; c < 3; ++c) out[c] = albedo[c] > 0 ? albedo[c] * channels[c].eval(r) : 0.0f;
+  return out;
+}
+
+Rgb RgbProfile::shape(float r) const {
+  Rgb out;
+  for (int c = 0; c < 3; ++c) out[c] = active(c) ? channels[c].eval(r) : 0.0f;
   return out;
 }
 
@@ -240,20 +246,27 @@ Lobe make_lobe(LobeKind kind, float radius, float albedo, BurleyFit fit) {
 
 }  // namespace
 
-RgbProfile make_mixture_profile(Rgb albedo, const std::vector<LobeSpec>& lobes, float scale, BurleyFit fit) {
+RgbProfile ProfileSpec::build(Rgb albedo, float scale) const {
   RgbProfile p;
   p.albedo = albedo;
   for (int c = 0; c < 3; ++c) {
-    std::vector<WeightedLobe> ch;
+    LobeList ch;
     for (const LobeSpec& s : lobes)
       if (s.weight[c] > 0) ch.push_back({make_lobe(s.kind, s.radius[c] * scale, albedo[c], fit), s.weight[c]});
     // why: a channel with no lobe (or no albedo) stays empty and inactive; its eval is 0.
     if (!ch.empty() && albedo[c] > 0)
-      p.channels[c] = ChannelProfile::normalized(std::move(ch));
+      p.channels[c] = ChannelProfile::normalized(ch);
     else
       p.albedo[c] = 0;
   }
   return p;
+}
+
+RgbProfile make_mixture_profile(Rgb albedo, const std::vector<LobeSpec>& lobes, float scale, BurleyFit fit) {
+  ProfileSpec spec;
+  spec.fit = fit;
+  for (const LobeSpec& l : lobes) spec.lobes.push_back(l);
+  return spec.build(albedo, scale);
 }
 
 RgbProfile make_burley_profile(Rgb albedo, Rgb radius, float scale, BurleyFit fit) {

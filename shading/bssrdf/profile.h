@@ -21,6 +21,7 @@
 #include <array>
 #include <vector>
 
+#include "src/core/fixed_vector.h"
 #include "src/core/rgb.h"
 
 namespace dermis {
@@ -38,6 +39,8 @@ inline constexpr float kBurleyCdfFraction = 0.999f;
 /// inverse-CDF radius sampling. Immutable value type, cheap to copy.
 class Lobe {
  public:
+  /// A cubic lobe of Rmax 1 (a placeholder for fixed-capacity storage).
+  Lobe() = default;
   /// Cubic R(r) = 10 (Rmax - r)^3 / (pi Rmax^5) on [0, Rmax] (compact support, nothing
   /// truncated). `rmax` > 0, length units.
   static Lobe cubic(float rmax);
@@ -90,14 +93,20 @@ struct WeightedLobe {
   float weight = 1;
 };
 
+/// Most lobes one channel's profile holds (d'Eon and Luebke's skin has six).
+inline constexpr size_t kMaxProfileLobes = 8;
+/// A channel's lobes, stored inline: profiles are built per shading point when the albedo
+/// or the scale is textured, without heap allocation.
+using LobeList = FixedVector<WeightedLobe, kMaxProfileLobes>;
+
 /// One colour channel's profile: sum_k weight_k R_k(r) with weights summing to one, so
 /// the channel's shape is normalized over the plane (d'Eon-Luebke style sums of lobes).
 struct ChannelProfile {
-  std::vector<WeightedLobe> lobes;
+  LobeList lobes;
 
   /// Drops non-positive weights and divides by the sum. Requires at least one positive
   /// weight (DERMIS_CHECK: the factories below guarantee it).
-  static ChannelProfile normalized(std::vector<WeightedLobe> lobes);
+  static ChannelProfile normalized(const LobeList& lobes);
   /// Normalized mixture shape at radius r (1/length^2).
   float eval(float r) const;
   /// Largest lobe radius (length); 0 for an empty channel.
@@ -116,6 +125,10 @@ struct RgbProfile {
 
   /// albedo[c] * channels[c].eval(r) for each channel (1/length^2).
   Rgb eval(float r) const;
+  /// The normalized shape channels[c].eval(r) of each active channel, 0 for the others
+  /// (1/length^2): eval(r) without the albedo, for a caller that supplies its own albedo
+  /// (albedo blur between the two ends of the BSSRDF).
+  Rgb shape(float r) const;
   /// True when channel c takes part in sampling: albedo > 0 and at least one lobe.
   bool active(int c) const { return albedo[c] > 0 && !channels[c].lobes.empty(); }
   /// Number of active channels.
@@ -159,9 +172,20 @@ struct LobeSpec {
   Rgb weight{1};
   Rgb radius{1};
 };
-/// Mixture of `lobes` per channel, every radius multiplied by `scale`; a Burley lobe takes
-/// its shape from the channel's albedo through `fit`. A channel whose weights are all zero
-/// is inactive (treated as albedo 0).
+/// The recipe of a profile, independent of albedo and scale: its lobes (at most
+/// kMaxProfileLobes) and the Burley albedo fit. A material keeps one and builds the
+/// RgbProfile at each shading point where its albedo or scale vary (textures).
+struct ProfileSpec {
+  FixedVector<LobeSpec, kMaxProfileLobes> lobes;
+  BurleyFit fit = BurleyFit::searchlight_mfp;
+
+  /// Mixture of `lobes` per channel, every radius multiplied by `scale`; a Burley lobe takes
+  /// its shape from the channel's albedo through `fit`. A channel whose weights are all zero,
+  /// or whose albedo is 0, is inactive. No heap allocation.
+  RgbProfile build(Rgb albedo, float scale) const;
+};
+
+/// ProfileSpec{lobes, fit}.build(albedo, scale); at most kMaxProfileLobes lobes.
 RgbProfile make_mixture_profile(Rgb albedo, const std::vector<LobeSpec>& lobes, float scale,
                                 BurleyFit fit = BurleyFit::searchlight_mfp);
 /// d'Eon and Luebke's six-Gaussian skin profile (variances 0.0064 ... 7.41 mm^2 with their

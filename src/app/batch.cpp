@@ -43,6 +43,8 @@ int run_render(const RenderCommand& cmd) {
     // Validate the colour pipeline before spending time on a render.
     DisplayTransform display(shot.color);
     auto load_image = [](const std::string& p) { return read_image(p); };
+    // Materials (and their textures) once per shot; geometry per frame.
+    std::vector<Material> materials = make_materials(shot.materials, {});
     // A static shot is built once; an animated one per frame (its geometry at the shutter).
     bool animated = shot_is_animated(shot);
     std::unique_ptr<RenderScene> scene;
@@ -50,7 +52,7 @@ int run_render(const RenderCommand& cmd) {
     for (int f = shot.render.frame_start; f <= shot.render.frame_end; ++f) {
       std::string label = nframes > 1 ? fmt::format("frame {} ({}/{})", f, f - shot.render.frame_start + 1, nframes)
                                       : fmt::format("frame {}", f);
-      if (!scene || animated) scene = build_render_scene(shot, f, load_image);
+      if (!scene || animated) scene = build_render_scene(shot, f, load_image, materials);
       Progress progress(label, cmd.quiet);
       FrameOptions fo;
       fo.frame = f;

@@ -35,6 +35,9 @@ class Camera {
   float depth(Vec3 p, float t = 0.5f) const;
   /// Raster position (pixels, y down) of a world point at ray time t; false if behind.
   bool project(Vec3 p, float t, Vec2& raster) const;
+  /// Angle (radians) one pixel subtends at the image centre: the spread of a pixel's ray
+  /// cone per unit distance.
+  float pixel_spread() const { return 2 * tan_half_fov_ / float(height_); }
   bool blurs() const { return blur_; }
   bool has_lens() const { return lens_radius_ > 0; }
   bool is_animated() const { return animated_; }

@@ -26,7 +26,7 @@ inline float strategy_weight(DirectStrategy st, bool light_strategy, float pdf_t
 
 /// `lobe.eval(wo, wi)` (f without the cosine) and `lobe.pdf(wo, wi)` in the local frame.
 template <class Lobe>
-Rgb sample_direct(const RenderScene& s, const SurfacePoint& sp, const Frame& frame, const Lobe& lobe, Vec3 wo_local,
+Rgb sample_direct(const RenderScene& s, const ShadingPoint& sp, const Frame& frame, const Lobe& lobe, Vec3 wo_local,
                   float time, float u_pick, Vec2 u, uint64_t& rays) {
   if (s.lights.empty() || s.strategy == DirectStrategy::BsdfOnly) return {};
   int n = int(s.lights.size());

@@ -6,6 +6,7 @@
 #include "src/core/frame.h"
 #include "src/core/sampling.h"
 #include "src/render/direct_light.h"
+#include "src/render/hit_point.h"
 #include "src/render/subsurface.h"
 
 namespace dermis {
@@ -54,107 +55,105 @@ Vec2 screen_motion(const RenderScene& s, const Hit& hit) {
 }
 
 /// Scatter at a BSDF surface: next-event estimation and one BSDF sample.
-Scatter scatter_bsdf(const RenderScene& s, const Bsdf& bsdf, const SurfacePoint& sp, const Frame& frame, Vec3 wo_local,
-                     float time, Sampler& sampler, uint32_t dim, uint64_t& rays) {
-  sampler.set_dimension(dim);
-  Vec2 u_pick = sampler.next_2d();
-  Vec2 u_light = sampler.next_2d();
-  Vec2 u_bsdf = sampler.next_2d();
+Scatter scatter_bsdf(const RenderScene& s, const Bsdf& bsdf, const ShadingPoint& sp, const Frame& frame, Vec3 wo_local,
+                     BounceSampler& bs, uint64_t& rays) {
+  float u_lobe = bs.get(BounceDim::branch).y;
+  Vec2 u_light = bs.get(BounceDim::light);
+  Vec2 u_bsdf = bs.get(BounceDim::scatter);
+  float u_pick = bs.get(BounceDim::pick).x;
   Scatter out;
-  out.direct = sample_direct(s, sp, frame, bsdf, wo_local, time, u_pick.x, u_light, rays);
-  auto bs = bsdf.sample(wo_local, u_pick.y, u_bsdf);
-  if (!bs || !(bs->pdf > 0)) return out;
-  Vec3 wi = frame.to_world(bs->wi);
+  out.direct = sample_direct(s, sp, frame, bsdf, wo_local, sp.time, u_pick, u_light, rays);
+  auto b = bsdf.sample(wo_local, u_lobe, u_bsdf);
+  if (!b || !(b->pdf > 0)) return out;
+  Vec3 wi = frame.to_world(b->wi);
   if (dot(wi, sp.ng) <= 0) return out;  // the shading normal sent it into the surface
   out.next = true;
   out.p = sp.p;
   out.ng = sp.ng;
   out.wi = wi;
-  out.weight = bs->weight;
-  out.pdf = bs->pdf;
+  out.weight = b->weight;
+  out.pdf = b->pdf;
   return out;
 }
 
+/// Emission reached by a path: camera-visible as is, otherwise weighted against the light
+/// sampling strategy that could also have found it.
+struct Emission {
+  bool from_camera = true;
+  float prev_pdf = 0;  ///< solid-angle pdf of the sample that made the ray
+  Vec3 prev_p;
+};
+
+float emission_weight(const RenderScene& s, const Emission& e, int light, Vec3 d, float t) {
+  if (e.from_camera) return 1;
+  float pick = 1.0f / float(s.lights.size());
+  return strategy_weight(s.strategy, false, e.prev_pdf, pick * s.lights[size_t(light)].pdf(e.prev_p, d, t));
+}
+
 }  // namespace
+
+float footprint_spread(const RenderScene& s) {
+  return s.camera->pixel_spread() * std::max(0.125f, 1.0f / std::sqrt(float(std::max(s.settings.spp, 1))));
+}
 
 PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& sampler) {
   PathResult res;
   res.Z = kInf;
   const RenderSettings& set = s.settings;
+  const float spread = footprint_spread(s);
   Ray ray = camera_ray;
   Rgb beta{1, 1, 1};
-  float prev_pdf = 0;       // solid-angle pdf of the sample that made `ray`
-  bool from_camera = true;  // no MIS for what the camera sees directly
-  bool sss_path = false;    // the first scattering event was subsurface (sss AOV)
-  Vec3 prev_p;
-  float pick = s.lights.empty() ? 0.0f : 1.0f / float(s.lights.size());
+  Emission em;
+  float travelled = 0;    // path length so far: the footprint's cone grows with it
+  bool sss_path = false;  // the first scattering event was subsurface (sss AOV)
   for (int depth = 0;; ++depth) {
     Closest c = intersect_all(s, ray);
     ++res.rays;
     if (c.light >= 0) {
       if (depth == 0) res.alpha = 1;
-      float w = from_camera
-                    ? 1.0f
-                    : strategy_weight(s.strategy, false, prev_pdf, pick * s.lights[c.light].pdf(prev_p, ray.d, c.t));
-      res.L += beta * c.Le * w;
+      res.L += beta * c.Le * emission_weight(s, em, c.light, ray.d, c.t);
       break;
     }
     if (!c.hit) {
       for (int li : s.infinite_lights) {
-        Rgb Le = s.lights[li].Le_infinite(ray.d);
-        if (Le.is_black()) continue;
-        float w = from_camera
-                      ? 1.0f
-                      : strategy_weight(s.strategy, false, prev_pdf, pick * s.lights[li].pdf(prev_p, ray.d, kInf));
-        res.L += beta * Le * w;
+        Rgb Le = s.lights[size_t(li)].Le_infinite(ray.d);
+        if (!Le.is_black()) res.L += beta * Le * emission_weight(s, em, li, ray.d, kInf);
       }
       break;
     }
-    SurfacePoint sp = s.accel.surface(*c.hit, ray);
+    travelled += c.t;
+    float cone = spread * travelled;
+    ShadingPoint sp = make_shading_point(s, *c.hit, ray, cone);
+    const Material& m = s.material(sp.object);
     Vec3 wo = -ray.d;
-    // Which side of the mesh's own orientation the path is on: a subsurface exit point
-    // faces out on the same side of its surface (consistently wound meshes).
-    float side = dot(sp.ng, wo) < 0 ? -1.0f : 1.0f;
-    // Two-sided shading: both normals face the viewer.
-    if (dot(sp.ng, wo) < 0) {
-      sp.ng = -sp.ng;
-      sp.ns = -sp.ns;
-    }
-    if (dot(sp.ns, wo) <= 0) sp.ns = sp.ng;  // shading normal facing away: fall back
-    Frame frame = Frame::from_normal_tangent(sp.ns, sp.dpdu);
+    Vec3 n = m.shading_normal(sp);
+    if (dot(n, wo) <= 0) n = sp.ns;  // bumped away from the viewer: keep the smooth normal
+    Frame frame = Frame::from_normal_tangent(n, sp.dpdu);
     Vec3 wo_local = frame.to_local(wo);
-    int mesh = int(c.hit->mesh);
-    const SubsurfaceMaterial* sss = s.subsurface(mesh);
     if (depth == 0) {
       res.alpha = 1;
-      res.albedo = sss ? sss->albedo : s.bsdf(mesh, sp.uv).albedo();
-      res.N = sp.ns;
+      res.albedo = m.albedo_at(sp.texture());
+      res.N = n;
       res.Z = s.camera->depth(sp.p, ray.time);
       if (s.motion_vectors) res.motion = screen_motion(s, *c.hit);
     }
     if (depth >= set.max_depth) break;
-    uint32_t dim = kCameraDims + uint32_t(depth) * kDimsPerBounce;
+    BounceSampler bs(sampler, depth);
     Scatter sc;
-    if (sss && depth < sss->diffuse_depth) {
-      sc = scatter_subsurface(s, *sss, sp, frame, wo_local, side, ray.time, sampler, dim, res.rays);
-    } else {
-      // Deep in a path a subsurface material is shaded as Lambertian with its albedo.
-      Bsdf bsdf = sss ? Bsdf::diffuse(sss->albedo) : s.bsdf(mesh, sp.uv);
-      sc = scatter_bsdf(s, bsdf, sp, frame, wo_local, ray.time, sampler, dim, res.rays);
-    }
+    if (m.is_subsurface() && depth < m.subsurface.diffuse_depth)
+      sc = scatter_subsurface(s, m, sp, frame, wo_local, cone, bs, res.rays);
+    else  // deep in a path a subsurface material is shaded as Lambertian with its albedo
+      sc = scatter_bsdf(s, m.bsdf(sp.texture()), sp, frame, wo_local, bs, res.rays);
     if (depth == 0) sss_path = sc.subsurface;
     res.L += beta * sc.direct;
     if (!sc.next) break;
     beta *= sc.weight;
     if (beta.is_black() || !beta.is_finite()) break;
-    prev_pdf = sc.pdf;
-    prev_p = sc.p;
-    from_camera = false;
+    em = {false, sc.pdf, sc.p};
     if (depth + 1 >= set.rr_depth) {
       // Russian roulette on the throughput; survivors are reweighted (unbiased).
-      sampler.set_dimension(dim + 3);
       float q = std::max(0.05f, 1 - beta.max_component());
-      if (sampler.next_2d().x < q) break;
+      if (bs.get(BounceDim::roulette).x < q) break;
       beta *= 1 / (1 - q);
     }
     ray = Ray{offset_ray_origin(sc.p, sc.ng, sc.wi), sc.wi, 0.0f, kInf, ray.time};

@@ -8,11 +8,11 @@
 #include <vector>
 
 #include "geometry/accel.h"
-#include "shading/bsdf/bsdf.h"
+#include "shading/material/material.h"
 #include "src/core/image.h"
 #include "src/render/camera.h"
 #include "src/render/lights.h"
-#include "src/render/subsurface.h"
+#include "src/render/materials.h"
 #include "src/scene/shot.h"
 
 namespace dermis {
@@ -24,10 +24,8 @@ struct RenderScene {
   RenderSettings settings;
   std::unique_ptr<Camera> camera;
   Accel accel;
-  std::vector<MaterialDesc> materials;
-  std::vector<int> mesh_material;  ///< material index per mesh id
-  /// Per material index: the subsurface material, or empty for BSDF materials.
-  std::vector<std::optional<SubsurfaceMaterial>> subsurface_materials;
+  std::vector<Material> materials;        ///< built once per shot (make_materials)
+  std::vector<uint32_t> object_material;  ///< material index per object id
   std::vector<Light> lights;
   std::vector<int> infinite_lights;          ///< indices of distant/environment lights
   std::vector<std::unique_ptr<Image>> maps;  ///< environment images owned here
@@ -35,20 +33,25 @@ struct RenderScene {
   bool motion_vectors = false;  ///< the "motion" AOV is requested
   size_t triangle_count = 0;
 
-  /// The BSDF of a mesh's material at texture coordinates uv.
-  Bsdf bsdf(int mesh, Vec2 uv = {}) const;
-  /// The subsurface material of a mesh, or null.
-  const SubsurfaceMaterial* subsurface(int mesh) const {
-    int m = mesh_material[size_t(mesh)];
-    return size_t(m) < subsurface_materials.size() && subsurface_materials[size_t(m)]
-               ? &*subsurface_materials[size_t(m)]
-               : nullptr;
+  /// The material of an object.
+  const Material& material(uint32_t object) const { return materials[object_material[object]]; }
+  /// Adds an object's material (tests and tools that build scenes in code): the objects
+  /// added to `accel` so far get materials in order.
+  void set_object_material(uint32_t object, uint32_t material) {
+    if (object_material.size() <= object) object_material.resize(size_t(object) + 1, 0);
+    object_material[object] = material;
   }
 };
 
 /// Loads the meshes (geometry/) and the environment maps (through `load_image`, so that
-/// render/ does not depend on an image library), and builds the BVH.
-/// Geometry and camera are those of `frame` (its shutter interval).
+/// render/ does not depend on an image library), and builds the BVH. `materials` are the
+/// shot's, built once (make_materials). Geometry and camera are those of `frame` (its
+/// shutter interval).
+std::unique_ptr<RenderScene> build_render_scene(const Shot& shot, int frame,
+                                                const std::function<Image(const std::string&)>& load_image,
+                                                const std::vector<Material>& materials);
+/// As above with the shot's materials built here without an image texture system (image
+/// textures are then an Error; tests and benchmarks of untextured shots).
 std::unique_ptr<RenderScene> build_render_scene(const Shot& shot, int frame,
                                                 const std::function<Image(const std::string&)>& load_image);
 /// True when some object or the camera is animated or a mesh sequence: each frame needs

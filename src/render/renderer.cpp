@@ -50,10 +50,11 @@ void render_pixel(const RenderScene& s, const FilterSampler& filter, const AovSl
   const PixelKeys keys(seed, x, y);
   for (int i = 0; i < spp; ++i) {
     Sampler sampler(keys, uint32_t(i));
-    Vec2 off = filter.sample(sampler.next_2d());
+    Vec2 off = filter.sample(sampler.next_2d());  // CameraDim::filter
     // The lens and shutter pairs are drawn only when used (their dimensions stay reserved).
+    sampler.set_dimension(uint32_t(CameraDim::lens));
     Vec2 u_lens = s.camera->has_lens() ? sampler.next_2d() : Vec2{0.5f, 0.5f};
-    sampler.set_dimension(2);
+    sampler.set_dimension(uint32_t(CameraDim::time));
     float u_time = s.camera->blurs() ? sampler.next_2d().x : 0.5f;
     Ray ray = s.camera->generate_ray({float(x) + 0.5f + off.x, float(y) + 0.5f + off.y}, u_lens, u_time);
     PathResult r = trace_path(s, ray, sampler);

@@ -4,50 +4,13 @@
 #include <vector>
 
 #include "shading/bsdf/fresnel.h"
+#include "shading/bsdf/microfacet.h"
 #include "src/core/sampling.h"
 #include "src/render/direct_light.h"
+#include "src/render/hit_point.h"
 #include "src/render/render_scene.h"
 
 namespace dermis {
-
-SubsurfaceMaterial SubsurfaceMaterial::from_desc(const MaterialDesc& d, uint32_t set) {
-  const SubsurfaceDesc& s = d.subsurface;
-  SubsurfaceMaterial m;
-  m.albedo = d.albedo;
-  m.ior = d.ior;
-  m.set = set;
-  m.diffuse_depth = s.diffuse_depth;
-  switch (s.profile) {
-    case SubsurfaceDesc::Profile::Burley:
-      m.profile = make_burley_profile(d.albedo, s.radius, s.scale);
-      break;
-    case SubsurfaceDesc::Profile::Cubic:
-      m.profile = make_cubic_profile(d.albedo, s.radius, s.scale);
-      break;
-    case SubsurfaceDesc::Profile::Gaussian:
-      m.profile = make_gaussian_profile(d.albedo, s.radius, s.scale);
-      break;
-    case SubsurfaceDesc::Profile::Lobes: {
-      std::vector<LobeSpec> lobes;
-      for (const auto& l : s.lobes) {
-        LobeKind k = l.kind == ProfileLobeDesc::Kind::Cubic      ? LobeKind::cubic
-                     : l.kind == ProfileLobeDesc::Kind::Gaussian ? LobeKind::gaussian
-                                                                 : LobeKind::burley;
-        lobes.push_back({k, l.weight, l.radius});
-      }
-      m.profile = make_mixture_profile(d.albedo, lobes, s.scale);
-      break;
-    }
-  }
-  m.options.axes = s.axes_split ? ProbeAxes::split : s.axes_mis ? ProbeAxes::mis : ProbeAxes::normal;
-  m.options.lobes = s.lobes_mis ? LobeSampling::mis : LobeSampling::widest;
-  m.options.heuristic = s.power_heuristic ? MisHeuristic::power : MisHeuristic::balance;
-  m.options.hits = s.all_hits ? ProbeHits::all : ProbeHits::one;
-  m.boundary = s.boundary == SubsurfaceDesc::Boundary::Lambert ? SubsurfaceBoundary::lambert()
-                                                               : SubsurfaceBoundary::fresnel(d.ior);
-  if (s.coat) m.coat = GgxDistribution(GgxDistribution::roughness_to_alpha(s.coat_roughness));
-  return m;
-}
 
 namespace {
 
@@ -71,29 +34,43 @@ struct CoatLobe {
   float pdf(Vec3 wo, Vec3 wi) const { return ggx.reflection_pdf(wo, wi); }
 };
 
-/// One probe hit with its surface data and weight R(r) / pdf.
+/// One probe hit: its shading point (its own object), its material and the weight
+/// A(xo, xi) R(r) / pdf of the estimate.
 struct ProbeHit {
-  SurfacePoint sp;
+  ShadingPoint sp;
+  const Material* material;
   Rgb weight;
+};
+
+/// What every probe of one shading point shares.
+struct ProbeContext {
+  const RenderScene& s;
+  const Material& m;  ///< xo's material: profile, radius, options
+  const ShadingPoint& xo;
+  Frame frame;         ///< xo's smooth-normal frame: the probe disks' axes
+  RgbProfile profile;  ///< at xo
+  Rgb albedo;          ///< A(xo)
+  float cone_width;    ///< xo's footprint, for the hits' texture lookups
 };
 
 /// Probability of taking the coat's specular branch: its reflectance at this angle,
 /// kept away from 0 and 1 so that neither branch starves.
-float coat_probability(const SubsurfaceMaterial& m, float cos_o) {
-  if (!m.coat) return 0;
+float coat_probability(const Material& m, float cos_o) {
+  if (!m.subsurface.coat) return 0;
   return std::clamp(fresnel_dielectric(cos_o, m.ior), 0.05f, 0.95f);
 }
 
-Scatter scatter_coat(const RenderScene& s, const SubsurfaceMaterial& m, const SurfacePoint& xo, const Frame& frame,
-                     Vec3 wo_local, float time, float p_coat, Sampler& sampler, uint32_t dim, uint64_t& rays) {
-  CoatLobe lobe{*m.coat, m.ior};
+Scatter scatter_coat(const RenderScene& s, const Material& m, const ShadingPoint& xo, const Frame& frame, Vec3 wo_local,
+                     float p_coat, BounceSampler& bs, uint64_t& rays) {
+  GgxDistribution ggx(
+      GgxDistribution::roughness_to_alpha(std::clamp(m.subsurface.coat_roughness.eval(xo.texture()), 0.0f, 1.0f)));
+  CoatLobe lobe{ggx, m.ior};
   Scatter out;
-  sampler.set_dimension(dim + 1);
-  Vec2 u_light = sampler.next_2d();
-  Vec2 u_dir = sampler.next_2d();
-  Vec2 u_pick = sampler.extra_2d(dim, 1);
-  out.direct = sample_direct(s, xo, frame, lobe, wo_local, time, u_pick.x, u_light, rays) * (1 / p_coat);
-  Vec3 m_local = m.coat->sample_visible(wo_local, u_dir);
+  Vec2 u_light = bs.get(BounceDim::light);
+  Vec2 u_dir = bs.get(BounceDim::scatter);
+  float u_pick = bs.get(BounceDim::pick).x;
+  out.direct = sample_direct(s, xo, frame, lobe, wo_local, xo.time, u_pick, u_light, rays) * (1 / p_coat);
+  Vec3 m_local = ggx.sample_visible(wo_local, u_dir);
   Vec3 wi = reflect(wo_local, m_local);
   float pdf = lobe.pdf(wo_local, wi);
   if (wi.z <= 0 || !(pdf > 0)) return out;
@@ -106,120 +83,121 @@ Scatter scatter_coat(const RenderScene& s, const SubsurfaceMaterial& m, const Su
   return out;
 }
 
-/// Trace the probe against the set's surfaces at the ray's time; every hit with its weight.
-void trace_probe(const RenderScene& s, const SubsurfaceMaterial& m, const SurfacePoint& xo, const Frame& frame,
-                 const ProbeSegment& seg, float side, float time, std::vector<ProbeHit>& out, uint64_t& rays) {
-  out.clear();
+/// Trace one probe against the set's surfaces at the ray's time; append every hit with its
+/// weight to `out`.
+void trace_probe(const ProbeContext& c, const ProbeSegment& seg, std::vector<ProbeHit>& out, uint64_t& rays) {
   Vec3 d = seg.end - seg.start;
   float len = length(d);
   if (!(len > 0)) return;
-  Ray r{seg.start, d / len, 0, len, time};
-  std::vector<Hit> hits;
-  s.accel.probe(m.set, r, hits);
+  Ray r{seg.start, d / len, 0, len, c.xo.time};
+  static thread_local std::vector<Hit> hits;
+  c.s.accel.probe(c.m.subsurface.set, r, hits);
   ++rays;
   for (const Hit& h : hits) {
-    SurfacePoint sp = s.accel.surface(h, r);
     // The exit faces out on the side the path entered from (in the mesh's orientation).
-    if (side < 0) {
-      sp.ng = -sp.ng;
-      sp.ns = -sp.ns;
-    }
-    float w = probe_hit_weight(xo.p, frame, m.profile, seg, sp.p, sp.ng, m.options);
+    ShadingPoint sp = make_probe_point(c.s, h, r, c.xo.side, c.cone_width);
+    const Material& mi = c.s.material(sp.object);
+    // why: probe scenes hold only subsurface objects of the set; anything else is a bug.
+    if (!mi.is_subsurface()) continue;
+    float w = probe_hit_weight(c.xo.p, c.frame, c.profile, seg, sp.p, sp.ng, c.m.subsurface.options);
     if (!(w > 0)) continue;
-    Rgb R = m.profile.eval(length(xo.p - sp.p));
-    Rgb weight = R * w;
+    Rgb a_i = mi.albedo_at(sp.texture());
+    Rgb weight = c.m.blended_albedo(c.albedo, a_i) * c.profile.shape(length(c.xo.p - sp.p)) * w;
     if (weight.is_black() || !weight.is_finite()) continue;
-    out.push_back({sp, weight});
+    out.push_back({sp, &mi, weight});
   }
 }
 
+/// Every hit of this sample's probe(s): one probe, or one along each axis (split).
+void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHit>& hits, uint64_t& rays) {
+  hits.clear();
+  const ProbeOptions& o = c.m.subsurface.options;
+  Vec2 u = bs.get(BounceDim::probe);
+  if (o.axes != ProbeAxes::split) {
+    if (auto seg = sample_probe(c.xo.p, c.frame, c.profile, u.x, u.y, o)) trace_probe(c, *seg, hits, rays);
+    return;
+  }
+  // One probe along each axis; the axes share the sample, shifted (mod 1) by a hashed
+  // offset per axis so that each stays stratified across the pixel's samples.
+  for (int a = 0; a < 3; ++a) {
+    Vec2 off = a == 2 ? Vec2{} : bs.extra(BounceDim::probe, uint32_t(1 + a));
+    float u1 = u.x + off.x, u2 = u.y + off.y;
+    u1 -= std::floor(u1);
+    u2 -= std::floor(u2);
+    if (auto seg = sample_probe_along(c.xo.p, c.frame, c.profile, a, u1, u2, o)) trace_probe(c, *seg, hits, rays);
+  }
+}
+
+/// The shading frame at a probe hit: its own material's bumped normal.
+Frame exit_frame(const ProbeHit& h) { return Frame::from_normal_tangent(h.material->shading_normal(h.sp), h.sp.dpdu); }
+
 }  // namespace
 
-Scatter scatter_subsurface(const RenderScene& s, const SubsurfaceMaterial& m, const SurfacePoint& xo,
-                           const Frame& frame, Vec3 wo_local, float side, float time, Sampler& sampler, uint32_t dim,
-                           uint64_t& rays) {
-  sampler.set_dimension(dim);
-  Vec2 u_branch = sampler.next_2d();  // x: coat or subsurface; y: which hit continues
+Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, const Frame& frame,
+                           Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays) {
+  Vec2 u_branch = bs.get(BounceDim::branch);  // x: coat or subsurface; y: which hit continues
   float p_coat = coat_probability(m, wo_local.z);
-  if (u_branch.x < p_coat) return scatter_coat(s, m, xo, frame, wo_local, time, p_coat, sampler, dim, rays);
+  if (u_branch.x < p_coat) return scatter_coat(s, m, xo, frame, wo_local, p_coat, bs, rays);
 
   Scatter out;
   out.subsurface = true;
   // Entry: the boundary term at wo, and the branch probability divided out.
-  float entry = m.boundary.eval(wo_local.z) / (1 - p_coat);
-  sampler.set_dimension(dim + 4);
-  Vec2 u_probe = sampler.next_2d();
-  static thread_local std::vector<ProbeHit> hits, more;
-  if (m.options.axes == ProbeAxes::split) {
-    // One probe along each axis; the axes share the sample, shifted (mod 1) by a hashed
-    // offset per axis so that each stays stratified across the pixel's samples.
-    hits.clear();
-    for (int a = 0; a < 3; ++a) {
-      Vec2 off = a == 2 ? Vec2{} : sampler.extra_2d(dim + 4, 100 + uint32_t(a));
-      float u1 = u_probe.x + off.x, u2 = u_probe.y + off.y;
-      u1 -= std::floor(u1);
-      u2 -= std::floor(u2);
-      auto seg = sample_probe_along(xo.p, frame, m.profile, a, u1, u2, m.options);
-      if (!seg) continue;
-      trace_probe(s, m, xo, frame, *seg, side, time, more, rays);
-      hits.insert(hits.end(), more.begin(), more.end());
-    }
-  } else {
-    auto seg = sample_probe(xo.p, frame, m.profile, u_probe.x, u_probe.y, m.options);
-    if (!seg) return out;
-    trace_probe(s, m, xo, frame, *seg, side, time, hits, rays);
-  }
+  float entry = m.subsurface.boundary.eval(wo_local.z) / (1 - p_coat);
+  TextureContext ctx = xo.texture();
+  Rgb albedo = m.albedo_at(ctx);
+  ProbeContext c{s, m, xo, Frame::from_normal_tangent(xo.ns, xo.dpdu), m.profile_at(ctx, albedo), albedo, cone_width};
+  static thread_local std::vector<ProbeHit> hits;
+  sample_probes(c, bs, hits, rays);
   if (hits.empty()) return out;
 
   // One hit by a weighted reservoir (probability divided out), or all of them.
-  std::vector<float> lum(hits.size());
+  static thread_local std::vector<float> lum;
+  lum.resize(hits.size());
   for (size_t i = 0; i < hits.size(); ++i) lum[i] = std::max(hits[i].weight.max_component(), 0.0f);
   size_t first = 0, last = hits.size();
   Rgb one_scale(1);
-  if (m.options.hits == ProbeHits::one) {
-    auto c = choose_hit(lum, sampler.extra_2d(dim + 4, 0).x);
-    if (!c) return out;
-    first = size_t(c->index);
+  Vec2 u_pick = bs.get(BounceDim::pick);
+  if (m.subsurface.options.hits == ProbeHits::one) {
+    auto choice = choose_hit(lum, u_pick.y);
+    if (!choice) return out;
+    first = size_t(choice->index);
     last = first + 1;
-    one_scale = Rgb(1 / c->probability);
+    one_scale = Rgb(1 / choice->probability);
   }
-  // Next-event estimation at every shaded hit through the exit lobe.
-  sampler.set_dimension(dim + 1);
-  Vec2 u_light0 = sampler.next_2d();
-  Vec2 u_exit = sampler.next_2d();
-  ExitLobe exit{m.boundary};
+  // Next-event estimation at every shaded hit through its exit lobe.
+  Vec2 u_light0 = bs.get(BounceDim::light);
   for (size_t i = first; i < last; ++i) {
-    const SurfacePoint& xi = hits[i].sp;
-    Frame fi = Frame::from_normal_tangent(xi.ns, xi.dpdu);
-    Vec2 u_light = i == first ? u_light0 : sampler.extra_2d(dim + 1, uint32_t(i));
-    float u_pick = sampler.extra_2d(dim + 2, uint32_t(i)).x;
+    const ProbeHit& h = hits[i];
+    Vec2 u_light = i == first ? u_light0 : bs.extra(BounceDim::light, uint32_t(i));
+    float u_light_pick = i == first ? u_pick.x : bs.extra(BounceDim::pick, uint32_t(i)).x;
+    ExitLobe exit{h.material->subsurface.boundary};
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
-    Rgb d = sample_direct(s, xi, fi, exit, {0, 0, 1}, time, u_pick, u_light, rays);
-    out.direct += d * hits[i].weight * one_scale * entry;
+    Rgb d = sample_direct(s, h.sp, exit_frame(h), exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
+    out.direct += d * h.weight * one_scale * entry;
   }
   // Continue from one shaded hit chosen in proportion to its weight (no path splitting).
   size_t j = first;
   float pj = 1;
   if (last - first > 1) {
-    auto c = choose_hit(std::span<const float>(lum.data() + first, last - first), u_branch.y);
-    if (!c) return out;
-    j = first + size_t(c->index);
-    pj = c->probability;
+    auto choice = choose_hit(std::span<const float>(lum.data() + first, last - first), u_branch.y);
+    if (!choice) return out;
+    j = first + size_t(choice->index);
+    pj = choice->probability;
   }
-  const SurfacePoint& xj = hits[j].sp;
-  Frame fj = Frame::from_normal_tangent(xj.ns, xj.dpdu);
-  Vec3 wi = square_to_cosine_hemisphere(u_exit);
+  const ProbeHit& hj = hits[j];
+  Frame fj = exit_frame(hj);
+  Vec3 wi = square_to_cosine_hemisphere(bs.get(BounceDim::scatter));
   if (wi.z <= 0) return out;
   out.next = true;
-  out.p = xj.p;
-  out.ng = dot(xj.ng, xj.ns) >= 0 ? xj.ng : -xj.ng;
+  out.p = hj.sp.p;
+  out.ng = dot(hj.sp.ng, hj.sp.ns) >= 0 ? hj.sp.ng : -hj.sp.ng;
   out.wi = fj.to_world(wi);
   if (dot(out.wi, out.ng) <= 0) {
     out.next = false;
     return out;
   }
   // f cos / pdf of the cosine-sampled exit lobe is B(cos theta_i).
-  out.weight = hits[j].weight * one_scale * (entry * m.boundary.eval(wi.z) / pj);
+  out.weight = hj.weight * one_scale * (entry * hj.material->subsurface.boundary.eval(wi.z) / pj);
   out.pdf = cosine_hemisphere_pdf(wi.z);
   return out;
 }

@@ -6,37 +6,27 @@
 /// (axes, channels, lobes) and lit by next-event estimation (or one hit chosen by a
 /// reservoir), and the path goes on from one hit chosen in proportion to its weight.
 ///
-/// BSSRDF: S = (1/pi) B(cos theta_o) R(|xo - xi|) B(cos theta_i) (see
-/// shading/bssrdf/fresnel_boundary.h), under an optional GGX dielectric coat whose specular
-/// reflection is chosen with probability F(cos theta_o).
+/// BSSRDF between the shading point xo (where the camera path meets the surface) and a
+/// probe hit xi (where light enters the material):
+///   S = (1/pi) B_o(cos theta_o) A(xo, xi) R_o(|xo - xi|) B_i(cos theta_i)
+/// with R_o the normalized profile shape of xo's material (its radius and scale at xo), A
+/// the albedo blended between the two ends (Material::blended_albedo; xi's own material
+/// and UVs), and B the boundary terms (shading/bssrdf/fresnel_boundary.h) against the
+/// BUMPED shading normal at each end, xi's with xi's own material. The probe disk is laid
+/// in the frame of xo's SMOOTH normal: the probe densities are those of the geometric
+/// surface, which a bump does not move; the bump changes only the directional terms. An
+/// optional GGX dielectric coat's specular reflection is chosen with probability
+/// F(cos theta_o).
 
 #include <optional>
 
-#include "shading/bsdf/microfacet.h"
-#include "shading/bssrdf/fresnel_boundary.h"
-#include "shading/bssrdf/probe.h"
-#include "shading/bssrdf/profile.h"
+#include "shading/material/material.h"
 #include "src/core/frame.h"
-#include "src/core/sampler.h"
-#include "src/scene/shot.h"
+#include "src/render/sampler_dims.h"
 
 namespace dermis {
 
 struct RenderScene;
-struct SurfacePoint;
-
-struct SubsurfaceMaterial {
-  Rgb albedo;
-  RgbProfile profile;
-  ProbeOptions options;
-  SubsurfaceBoundary boundary = SubsurfaceBoundary::lambert();
-  std::optional<GgxDistribution> coat;  ///< specular coat lobe (index `ior`)
-  float ior = 1.4f;
-  uint32_t set = 0;       ///< probe scene id
-  int diffuse_depth = 4;  ///< at this bounce and deeper the material is Lambertian
-
-  static SubsurfaceMaterial from_desc(const MaterialDesc& m, uint32_t set);
-};
 
 /// What one scattering event at a surface produced.
 struct Scatter {
@@ -48,12 +38,10 @@ struct Scatter {
   bool subsurface = false;  ///< the event went through the subsurface (for the sss AOV)
 };
 
-/// Scatter at the subsurface material's surface point xo. `side` is +1 when the path
-/// arrived on the side the surface's normal points to, -1 otherwise: exit points face out on
-/// the same side of their own normals. `dim` is the first sampler dimension pair of this
-/// bounce (kDimsPerBounce pairs are available).
-Scatter scatter_subsurface(const RenderScene& s, const SubsurfaceMaterial& m, const SurfacePoint& xo,
-                           const Frame& frame, Vec3 wo_local, float side, float time, Sampler& sampler, uint32_t dim,
-                           uint64_t& rays);
+/// Scatter at a subsurface material's shading point xo. `frame` is the (bumped) shading
+/// frame at xo and `wo_local` the outgoing direction in it; `cone_width` is the pixel
+/// footprint's width at xo (the probe hits' texture filter).
+Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, const Frame& frame,
+                           Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays);
 
 }  // namespace dermis

@@ -11,6 +11,9 @@
 #include <vector>
 
 #include "geometry/subdiv/subdiv_settings.h"
+#include "shading/bssrdf/fresnel_boundary.h"
+#include "shading/bssrdf/probe.h"
+#include "shading/bssrdf/profile.h"
 #include "src/core/animation.h"
 #include "src/core/rgb.h"
 #include "src/core/transform.h"
@@ -83,50 +86,72 @@ struct LightDesc {
 
 enum class MaterialType { Diffuse, CoatedDiffuse, Subsurface };
 
-/// One lobe of a subsurface profile given as a list (weights per channel).
-struct ProfileLobeDesc {
-  enum class Kind { Cubic, Gaussian, Burley } kind = Kind::Gaussian;
-  Rgb weight{1, 1, 1};
-  Rgb radius{1, 1, 1};  ///< cubic: Rmax; gaussian: standard deviation; burley: mean free path
-};
-
-/// The subsurface material's parameters (King et al. 2013 probe sampling).
-struct SubsurfaceDesc {
-  enum class Profile { Burley, Cubic, Gaussian, Lobes } profile = Profile::Burley;
-  Rgb radius{1, 0.5f, 0.25f};  ///< per channel, scene units (times `scale`)
-  float scale = 1.0f;
-  std::vector<ProfileLobeDesc> lobes;  ///< Profile::Lobes
-  bool coat = false;                   ///< GGX dielectric coat on top
-  float coat_roughness = 0.3f;
-  enum class Boundary { Fresnel, Lambert } boundary = Boundary::Fresnel;
-  bool axes_mis = true;     ///< probe_axes: mis | normal
-  bool axes_split = false;  ///< probe_axes: split (one probe per axis per sample)
-  bool all_hits = true;     ///< probe_hits: all | one
-  bool lobes_mis = true;    ///< lobe_sampling: mis | widest
-  bool power_heuristic = false;
-  int diffuse_depth = 4;  ///< bounces after which the BSSRDF becomes a diffuse lobe
-  std::string set;        ///< subsurface set name; empty = the material's name
-};
-
 /// A procedural checker in UV space: `scale` squares per UV unit, alternating colours.
 struct CheckerDesc {
   float scale = 8;
   Rgb a{0.8f, 0.8f, 0.8f}, b{0.1f, 0.1f, 0.1f};
-  Rgb at(Vec2 uv) const {
-    long i = long(std::floor(uv.x * scale)) + long(std::floor(uv.y * scale));
-    return (i & 1) ? b : a;
-  }
+};
+
+/// How an image texture repeats outside [0, 1] (OpenImageIO's wrap modes). A UDIM texture
+/// wraps within its tile grid only as OpenImageIO resolves the tiles.
+enum class TextureWrap { Periodic, Clamp, Black, Mirror };
+
+/// A texture given where a colour or number is accepted: an image file read through
+/// OpenImageIO (`path` resolved, possibly with a `<UDIM>` token), or a procedural checker.
+struct TextureDesc {
+  enum class Kind { Image, Checker } kind = Kind::Image;
+  std::string path;        ///< resolved image path (Kind::Image)
+  std::string colorspace;  ///< OCIO colour space of the texels; empty = by file type
+  TextureWrap wrap = TextureWrap::Periodic;
+  CheckerDesc checker;   ///< Kind::Checker
+  std::string location;  ///< JSON pointer of the texture object, for later errors
+};
+
+/// A material input: a constant `value`, or a texture (then `value` is what the format
+/// documents for it where no texture applies, e.g. the checker's mean colour).
+template <class T>
+struct Param {
+  T value{};
+  std::optional<TextureDesc> texture;
+  Param() = default;
+  Param(T v) : value(v) {}  // a constant (implicit, so that `m.albedo = Rgb(...)` reads well)
+};
+
+/// One lobe of a subsurface profile (weights per channel).
+struct ProfileLobeDesc {
+  LobeKind kind = LobeKind::burley;
+  Rgb weight{1, 1, 1};
+  Rgb radius{1, 1, 1};  ///< cubic: Rmax; gaussian: standard deviation; burley: mean free path
+};
+
+/// The subsurface material's parameters (King et al. 2013 probe sampling). The profile is
+/// always a list of lobes: a named profile ("burley") with a `radius` is one lobe of weight 1.
+struct SubsurfaceDesc {
+  std::vector<ProfileLobeDesc> lobes{ProfileLobeDesc{LobeKind::burley, Rgb(1), Rgb(1, 0.5f, 0.25f)}};
+  Param<float> scale{1.0f};  ///< multiplies every lobe's radius
+  bool coat = false;         ///< GGX dielectric coat on top
+  Param<float> coat_roughness{0.3f};
+  BoundaryKind boundary = BoundaryKind::fresnel;
+  ProbeOptions options;      ///< probe_axes, probe_hits, lobe_sampling, mis
+  int diffuse_depth = 4;     ///< bounces after which the BSSRDF becomes a diffuse lobe
+  float albedo_blur = 0.5f;  ///< albedo = A(xo)^(1-b) A(xi)^b, b in [0, 1]
+  std::string set;           ///< subsurface set name; empty = the material's name
+
+  /// A single-lobe profile of `kind` with per-channel `radius` (the named profiles).
+  void set_single(LobeKind kind, Rgb radius) { lobes = {ProfileLobeDesc{kind, Rgb(1), radius}}; }
 };
 
 struct MaterialDesc {
   std::string name;
   MaterialType type = MaterialType::Diffuse;
-  Rgb albedo{0.8f, 0.8f, 0.8f};
-  /// A UV checker instead of the constant albedo (diffuse and coated_diffuse).
-  std::optional<CheckerDesc> albedo_checker;
+  Param<Rgb> albedo{Rgb(0.8f, 0.8f, 0.8f)};
   // coat (CoatedDiffuse only)
-  float roughness = 0.2f;  ///< GGX alpha = roughness^2
+  Param<float> roughness{0.2f};  ///< GGX alpha = roughness^2
   float ior = 1.5f;
+  /// Bump: a height texture (first channel) and the displacement in scene units per unit
+  /// of height; no texture or a scale of 0 is no bump.
+  std::optional<TextureDesc> bump;
+  float bump_scale = 0.0f;
   SubsurfaceDesc subsurface;  ///< MaterialType::Subsurface only (with albedo and ior above)
   std::string location;       ///< JSON pointer of this material ("/materials/skin")
 };

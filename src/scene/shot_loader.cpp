@@ -38,8 +38,11 @@ const std::vector<std::vector<std::string>> kLightTypeKeys = {
     {"corner", "edge_u", "edge_v", "two_sided"}, {"center", "radius"}, {"direction", "angle"}, {"map", "rotation"}};
 const std::vector<std::string> kMaterialTypes = {"diffuse", "coated_diffuse", "subsurface"};
 const std::vector<std::string> kSubsurfaceKeys = {
-    "type",     "albedo",     "radius",     "scale",         "profile", "ior",           "coat",
-    "boundary", "probe_axes", "probe_hits", "lobe_sampling", "mis",     "diffuse_depth", "sss_set"};
+    "type",          "albedo",   "radius",      "scale",      "profile",       "ior",
+    "coat",          "boundary", "probe_axes",  "probe_hits", "lobe_sampling", "mis",
+    "diffuse_depth", "sss_set",  "albedo_blur", "bump",       "bump_scale"};
+const std::vector<std::string> kTextureKeys = {"texture", "colorspace", "wrap"};
+const std::vector<std::string> kWrapModes = {"periodic", "clamp", "black", "mirror"};
 const std::vector<std::string> kObjectKeys = {"name",      "mesh",           "material", "transform",
                                               "animation", "motion_samples", "subdiv"};
 const std::vector<std::string> kSubdivKeys = {"scheme",   "level",        "max_edge_pixels", "max_level",
@@ -91,7 +94,17 @@ class ShotParser {
   void parse_materials(const Json& j, const std::string& p);
   void parse_material(const Json& j, const std::string& p, MaterialDesc& m);
   void parse_subsurface(const Json& j, const std::string& p, MaterialDesc& m);
-  void parse_checker(const Json& j, const std::string& p, MaterialDesc& m);
+  void parse_checker(const Json& j, const std::string& p, TextureDesc& t);
+  /// {"texture": path, "colorspace": name, "wrap": mode} or {"checker": {...}} (`checker_ok`).
+  bool parse_texture(const Json& j, const std::string& p, TextureDesc& t, bool checker_ok);
+  /// A colour or a texture object.
+  void read_color_param(const Json& v, const std::string& k, Param<Rgb>& out, bool checker_ok);
+  /// A number in `r` or a texture object.
+  void read_float_param(const Json& v, const std::string& k, Param<float>& out, Range r);
+  /// "bump" (a texture object) and "bump_scale" of any material.
+  void parse_bump(const Json& j, const std::string& p, MaterialDesc& m);
+  /// An image path (after resolving) must exist, or name an existing UDIM tile.
+  void check_texture_path(const std::string& path, const std::string& p);
   void parse_profile_lobes(const Json& j, const std::string& p, SubsurfaceDesc& ss);
   void parse_objects(const Json& j, const std::string& p);
   void parse_object(const Json& j, const std::string& p, ObjectDesc& o);
@@ -465,39 +478,155 @@ void ShotParser::parse_material(const Json& j, const std::string& p, MaterialDes
   opt(j, p, "type",
       [&](const Json& v, const std::string& k) { known = r_.read_enum(v, k, kMaterialTypes, type, "material type"); });
   if (!known) {
-    r_.check_keys(j, p, {"type", "albedo", "roughness", "ior"});
+    r_.check_keys(j, p, {"type", "albedo", "roughness", "ior", "bump", "bump_scale"});
     return;
   }
   m.type = MaterialType(type);
   if (m.type == MaterialType::Subsurface) {
     r_.check_keys(j, p, kSubsurfaceKeys, "a subsurface material");
     parse_subsurface(j, p, m);
+    parse_bump(j, p, m);
     return;
   }
   if (m.type == MaterialType::Diffuse)
-    r_.check_keys(j, p, {"type", "albedo"}, "a diffuse material", {"roughness", "ior"},
+    r_.check_keys(j, p, {"type", "albedo", "bump", "bump_scale"}, "a diffuse material", {"roughness", "ior"},
                   "only a coated_diffuse material has a coat");
   else
-    r_.check_keys(j, p, {"type", "albedo", "roughness", "ior"}, "a coated_diffuse material");
-  opt(j, p, "albedo", [&](const Json& v, const std::string& k) {
-    if (v.is_object())
-      parse_checker(v, k, m);
-    else
-      r_.read_rgb(v, k, m.albedo, Range::closed(0, 1));
-  });
+    r_.check_keys(j, p, {"type", "albedo", "roughness", "ior", "bump", "bump_scale"}, "a coated_diffuse material");
+  opt(j, p, "albedo", [&](const Json& v, const std::string& k) { read_color_param(v, k, m.albedo, true); });
+  parse_bump(j, p, m);
   if (m.type != MaterialType::CoatedDiffuse) return;
   opt(j, p, "roughness",
-      [&](const Json& v, const std::string& k) { r_.read_float(v, k, m.roughness, Range::closed(0, 1)); });
+      [&](const Json& v, const std::string& k) { read_float_param(v, k, m.roughness, Range::closed(0, 1)); });
   opt(j, p, "ior", [&](const Json& v, const std::string& k) { r_.read_float(v, k, m.ior, Range::above(1)); });
 }
 
-void ShotParser::parse_checker(const Json& j, const std::string& p, MaterialDesc& m) {
-  r_.check_keys(j, p, {"checker"}, "a textured albedo");
+void ShotParser::parse_bump(const Json& j, const std::string& p, MaterialDesc& m) {
+  opt(j, p, "bump", [&](const Json& v, const std::string& k) {
+    TextureDesc t;
+    if (!v.is_object()) {
+      r_.error(k, "expected a texture object {\"texture\": \"height.tx\"}, got " + scene_detail::describe_value(v));
+      return;
+    }
+    if (parse_texture(v, k, t, false)) m.bump = t;
+  });
+  opt(j, p, "bump_scale", [&](const Json& v, const std::string& k) {
+    // why: a bump taller than a scene unit per unit of height is a displacement, not a bump.
+    r_.read_float(v, k, m.bump_scale, Range::closed(-1, 1));
+  });
+  if (j.is_object() && j.contains("bump_scale") && !j.contains("bump"))
+    r_.error(p + "/bump_scale", "bump_scale needs a \"bump\" height texture");
+}
+
+bool ShotParser::parse_texture(const Json& j, const std::string& p, TextureDesc& t, bool checker_ok) {
+  if (!r_.expect_object(j, p)) return false;
+  size_t before = r_.error_count();
+  t.location = p;
+  if (j.contains("checker") && checker_ok) {
+    r_.check_keys(j, p, {"checker"}, "a checker texture");
+    parse_checker(j, p, t);
+    return r_.error_count() == before;
+  }
+  r_.check_keys(j, p, kTextureKeys, "a texture",
+                checker_ok ? std::vector<std::string>{"checker"} : std::vector<std::string>{},
+                "a checker is a texture of its own: {\"checker\": {...}}");
+  std::string q;
+  if (const Json* v = r_.required(j, p, "texture", q)) {
+    std::string path;
+    if (r_.read_string(*v, q, path)) {
+      t.kind = TextureDesc::Kind::Image;
+      t.path = r_.resolve(path);
+      check_texture_path(t.path, q);
+    }
+  }
+  opt(j, p, "colorspace", [&](const Json& v, const std::string& k) { r_.read_string(v, k, t.colorspace); });
+  opt(j, p, "wrap", [&](const Json& v, const std::string& k) {
+    int w = 0;
+    if (r_.read_enum(v, k, kWrapModes, w, "wrap mode")) t.wrap = TextureWrap(w);
+  });
+  return r_.error_count() == before;
+}
+
+void ShotParser::read_color_param(const Json& v, const std::string& k, Param<Rgb>& out, bool checker_ok) {
+  if (v.is_object()) {
+    TextureDesc t;
+    if (!parse_texture(v, k, t, checker_ok)) return;
+    out.texture = t;
+    // why: what the albedo means where no texture applies (the checker's mean colour).
+    if (t.kind == TextureDesc::Kind::Checker) out.value = (t.checker.a + t.checker.b) * 0.5f;
+    return;
+  }
+  r_.read_rgb(v, k, out.value, Range::closed(0, 1));
+}
+
+void ShotParser::read_float_param(const Json& v, const std::string& k, Param<float>& out, Range r) {
+  if (v.is_object()) {
+    TextureDesc t;
+    if (parse_texture(v, k, t, false)) out.texture = t;
+    return;
+  }
+  r_.read_float(v, k, out.value, r);
+}
+
+void ShotParser::check_texture_path(const std::string& path, const std::string& p) {
+  namespace fs = std::filesystem;
+  size_t udim = path.find("<UDIM>");
+  // A misspelt or unterminated tile token would silently look up a file of that name.
+  for (const char* token : {"<udim>", "<Udim>", "<UDIM", "UDIM>", "<uvtile>", "<UVTILE>"}) {
+    size_t at = path.find(token);
+    if (at != std::string::npos && !(std::string(token) == "<UDIM" && at == udim) &&
+        !(std::string(token) == "UDIM>" && udim != std::string::npos && at == udim + 1)) {
+      r_.error(p, "bad UDIM pattern \"" + path + "\": write the tile number as <UDIM> (1001, 1002, ...)");
+      return;
+    }
+  }
+  if (udim != std::string::npos) {
+    if (path.find("<UDIM>", udim + 1) != std::string::npos) {
+      r_.error(p, "bad UDIM pattern \"" + path + "\": <UDIM> may appear only once");
+      return;
+    }
+    if (path.find('/', udim) != std::string::npos) {
+      r_.error(p, "bad UDIM pattern \"" + path + "\": <UDIM> must be in the file name, not a folder");
+      return;
+    }
+    // At least one tile must exist: the name with <UDIM> replaced by a 4-digit tile >= 1001.
+    fs::path file(path);
+    std::string name = file.filename().string();
+    size_t at = name.find("<UDIM>");
+    std::string prefix = name.substr(0, at), suffix = name.substr(at + 6);
+    std::error_code ec;
+    bool any = false;
+    for (fs::directory_iterator it(file.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
+      std::string n = it->path().filename().string();
+      if (n.size() != prefix.size() + 4 + suffix.size() || n.compare(0, prefix.size(), prefix) != 0 ||
+          n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0)
+        continue;
+      std::string tile = n.substr(prefix.size(), 4);
+      if (tile.find_first_not_of("0123456789") == std::string::npos && std::stoi(tile) >= 1001 &&
+          it->is_regular_file(ec)) {
+        any = true;
+        break;
+      }
+    }
+    if (!any)
+      r_.error(p, "no tile of the UDIM texture \"" + path + "\" exists (looked for " + prefix + "1001" + suffix +
+                      " and the other tiles)");
+    return;
+  }
+  std::error_code ec;
+  if (!fs::exists(path, ec))
+    r_.error(p, "no such texture file \"" + path + "\"");
+  else if (!fs::is_regular_file(path, ec))
+    r_.error(p, "texture \"" + path + "\" is not a regular file");
+}
+
+void ShotParser::parse_checker(const Json& j, const std::string& p, TextureDesc& t) {
   std::string q;
   const Json* c = r_.required(j, p, "checker", q);
   if (!c || !r_.expect_object(*c, q)) return;
   r_.check_keys(*c, q, {"scale", "colors"}, "a checker");
-  CheckerDesc ch;
+  CheckerDesc& ch = t.checker;
+  t.kind = TextureDesc::Kind::Checker;
   opt(*c, q, "scale", [&](const Json& v, const std::string& k) { r_.read_float(v, k, ch.scale, Range::above(0)); });
   opt(*c, q, "colors", [&](const Json& v, const std::string& k) {
     if (!v.is_array() || v.size() != 2) {
@@ -507,8 +636,6 @@ void ShotParser::parse_checker(const Json& j, const std::string& p, MaterialDesc
     r_.read_rgb(v[0], k + "/0", ch.a, Range::closed(0, 1));
     r_.read_rgb(v[1], k + "/1", ch.b, Range::closed(0, 1));
   });
-  m.albedo_checker = ch;
-  m.albedo = (ch.a + ch.b) * 0.5f;  // why: what the albedo means where UVs are absent
 }
 
 void ShotParser::parse_subsurface(const Json& j, const std::string& p, MaterialDesc& m) {
@@ -520,43 +647,59 @@ void ShotParser::parse_subsurface(const Json& j, const std::string& p, MaterialD
       if (r_.read_enum(v, k, names, t, what)) set(t);
     });
   };
-  opt(j, p, "albedo", [&](const Json& v, const std::string& k) { r_.read_rgb(v, k, m.albedo, Range::closed(0, 1)); });
-  opt(j, p, "radius", [&](const Json& v, const std::string& k) { r_.read_rgb(v, k, ss.radius, Range::above(0)); });
-  opt(j, p, "scale", [&](const Json& v, const std::string& k) { r_.read_float(v, k, ss.scale, Range::above(0)); });
+  opt(j, p, "albedo", [&](const Json& v, const std::string& k) { read_color_param(v, k, m.albedo, true); });
+  Rgb radius = ss.lobes.front().radius;
+  std::string radius_ptr;
+  opt(j, p, "radius", [&](const Json& v, const std::string& k) {
+    radius_ptr = k;
+    r_.read_rgb(v, k, radius, Range::above(0));
+  });
+  opt(j, p, "scale", [&](const Json& v, const std::string& k) { read_float_param(v, k, ss.scale, Range::above(0)); });
   opt(j, p, "ior", [&](const Json& v, const std::string& k) { r_.read_float(v, k, m.ior, Range::closed(1, 3)); });
+  bool listed = false;
+  LobeKind kind = LobeKind::burley;
   opt(j, p, "profile", [&](const Json& v, const std::string& k) {
     if (v.is_array()) {
-      ss.profile = SubsurfaceDesc::Profile::Lobes;
+      listed = true;
       parse_profile_lobes(v, k, ss);
       return;
     }
     int t;
     if (r_.read_enum(v, k, {"burley", "cubic", "gaussian"}, t, "profile (or a list of lobes)"))
-      ss.profile = SubsurfaceDesc::Profile(t);
+      kind = t == 0 ? LobeKind::burley : t == 1 ? LobeKind::cubic : LobeKind::gaussian;
   });
+  if (listed && !radius_ptr.empty())
+    r_.error(radius_ptr, "a profile given as a list of lobes takes each lobe's \"radius\": remove this one");
+  if (!listed) ss.set_single(kind, radius);
   opt(j, p, "coat", [&](const Json& v, const std::string& k) {
     if (!r_.expect_object(v, k)) return;
     r_.check_keys(v, k, {"roughness"}, "a coat");
     ss.coat = true;
     opt(v, k, "roughness",
-        [&](const Json& w, const std::string& q) { r_.read_float(w, q, ss.coat_roughness, Range::closed(0, 1)); });
+        [&](const Json& w, const std::string& q) { read_float_param(w, q, ss.coat_roughness, Range::closed(0, 1)); });
   });
-  choice("boundary", {"fresnel", "lambert"}, "boundary", [&](int t) { ss.boundary = SubsurfaceDesc::Boundary(t); });
-  choice("probe_axes", {"mis", "normal", "split"}, "probe_axes", [&](int t) {
-    ss.axes_mis = t != 1;
-    ss.axes_split = t == 2;
-  });
-  choice("probe_hits", {"all", "one"}, "probe_hits", [&](int t) { ss.all_hits = t == 0; });
-  choice("lobe_sampling", {"mis", "widest"}, "lobe_sampling", [&](int t) { ss.lobes_mis = t == 0; });
-  choice("mis", {"balance", "power"}, "MIS heuristic", [&](int t) { ss.power_heuristic = t == 1; });
+  choice("boundary", {"fresnel", "lambert"}, "boundary",
+         [&](int t) { ss.boundary = t == 0 ? BoundaryKind::fresnel : BoundaryKind::lambert; });
+  choice("probe_axes", {"mis", "normal", "split"}, "probe_axes", [&](int t) { ss.options.axes = ProbeAxes(t); });
+  choice("probe_hits", {"all", "one"}, "probe_hits", [&](int t) { ss.options.hits = ProbeHits(t); });
+  choice("lobe_sampling", {"mis", "widest"}, "lobe_sampling", [&](int t) { ss.options.lobes = LobeSampling(t); });
+  choice("mis", {"balance", "power"}, "MIS heuristic", [&](int t) { ss.options.heuristic = MisHeuristic(t); });
   opt(j, p, "diffuse_depth",
       [&](const Json& v, const std::string& k) { r_.read_int(v, k, ss.diffuse_depth, Range::at_least(0)); });
+  opt(j, p, "albedo_blur",
+      [&](const Json& v, const std::string& k) { r_.read_float(v, k, ss.albedo_blur, Range::closed(0, 1)); });
   opt(j, p, "sss_set", [&](const Json& v, const std::string& k) { r_.read_string(v, k, ss.set); });
 }
 
 void ShotParser::parse_profile_lobes(const Json& j, const std::string& p, SubsurfaceDesc& ss) {
+  ss.lobes.clear();
   if (j.empty()) {
     r_.error(p, "a profile given as a list needs at least one lobe");
+    return;
+  }
+  if (j.size() > kMaxProfileLobes) {
+    r_.error(p, "a profile may have at most " + std::to_string(kMaxProfileLobes) + " lobes, got " +
+                    std::to_string(j.size()));
     return;
   }
   for (size_t i = 0; i < j.size(); ++i) {
@@ -568,7 +711,7 @@ void ShotParser::parse_profile_lobes(const Json& j, const std::string& p, Subsur
     std::string k;
     if (const Json* v = r_.required(lj, q, "type", k)) {
       int t;
-      if (r_.read_enum(*v, k, {"cubic", "gaussian", "burley"}, t, "lobe type")) l.kind = ProfileLobeDesc::Kind(t);
+      if (r_.read_enum(*v, k, {"cubic", "gaussian", "burley"}, t, "lobe type")) l.kind = LobeKind(t);
     }
     opt(lj, q, "weight", [&](const Json& v, const std::string& w) { r_.read_rgb(v, w, l.weight, Range::at_least(0)); });
     if (const Json* v = r_.required(lj, q, "radius", k)) r_.read_rgb(*v, k, l.radius, Range::above(0));

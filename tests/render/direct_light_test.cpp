@@ -148,7 +148,10 @@ namespace {
 TEST(CheckerAlbedo, AlbedoAovFollowsTheUvChecker) {
   auto s = test::empty_scene(32, 32, 4, 40, {0, 4, 0.001f});
   MaterialDesc m;
-  m.albedo_checker = CheckerDesc{2, Rgb(0.9f, 0.1f, 0.1f), Rgb(0.1f, 0.1f, 0.9f)};
+  TextureDesc checker;
+  checker.kind = TextureDesc::Kind::Checker;
+  checker.checker = CheckerDesc{2, Rgb(0.9f, 0.1f, 0.1f), Rgb(0.1f, 0.1f, 0.9f)};
+  m.albedo.texture = checker;
   TriangleMesh f = test::floor_square(1);
   // UVs spanning [0,1]^2 over the square: the checker has 2 x 2 squares.
   f.corner_uvs = {{0, 0}, {1, 1}, {1, 0}, {0, 0}, {0, 1}, {1, 1}};

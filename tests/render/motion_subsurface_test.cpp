@@ -41,12 +41,9 @@ std::unique_ptr<RenderScene> moving_slab(Motion motion, uint64_t seed) {
   m.name = "thin";
   m.type = MaterialType::Subsurface;
   m.albedo = Rgb(0.8f, 0.6f, 0.4f);
-  m.subsurface.profile = SubsurfaceDesc::Profile::Gaussian;
-  m.subsurface.radius = Rgb(0.08f, 0.06f, 0.04f);
-  m.subsurface.boundary = SubsurfaceDesc::Boundary::Lambert;
-  s->materials = {m};
-  s->mesh_material = {0};
-  s->subsurface_materials = {SubsurfaceMaterial::from_desc(m, 0)};
+  m.subsurface.set_single(LobeKind::gaussian, Rgb(0.08f, 0.06f, 0.04f));
+  m.subsurface.boundary = BoundaryKind::lambert;
+  int mat = test::add_material(*s, m);
   if (motion == Motion::Still) {
     s->accel.add(slab(0));
   } else if (motion == Motion::RigidInstance) {
@@ -59,7 +56,7 @@ std::unique_ptr<RenderScene> moving_slab(Motion motion, uint64_t seed) {
     d.motion_positions = {slab(0.5f).positions};
     s->accel.add(std::move(d));
   }
-  s->accel.set_probe_set(0, 0);
+  test::set_material(*s, 0, mat);
   s->accel.commit();
   LightDesc sun;
   sun.type = LightType::Distant;

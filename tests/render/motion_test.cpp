@@ -126,8 +126,7 @@ TEST(MotionBlur, SpinningCubeDoesNotShrinkMidShutter) {
                   2, 3, 7, 2, 7, 6, 1, 2, 6, 1, 6, 5, 0, 4, 7, 0, 7, 3};
   Trs a, b;
   b.rotate = quat_from_axis_angle({0, 0, 1}, 90);
-  spinning->accel.add_instance(cube, {a, b});
-  spinning->mesh_material.push_back(mat);
+  test::set_material(*spinning, spinning->accel.add_instance(cube, {a, b}), mat);
   spinning->accel.commit();
   auto still = test::empty_scene(48, 48, 16, 30, {0, 0, 6});
   test::add_mesh(

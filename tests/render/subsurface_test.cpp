@@ -29,13 +29,13 @@ TriangleMesh box(Vec3 lo, Vec3 hi, int open_x = 0) {
 
 constexpr float kAlbedo = 0.7f;
 
-MaterialDesc subsurface_material(SubsurfaceDesc::Boundary boundary = SubsurfaceDesc::Boundary::Lambert) {
+MaterialDesc subsurface_material(BoundaryKind boundary = BoundaryKind::lambert) {
   MaterialDesc m;
   m.name = "sss";
   m.type = MaterialType::Subsurface;
   m.albedo = Rgb(kAlbedo, kAlbedo * 0.8f, kAlbedo * 0.6f);
   m.ior = 1.4f;
-  m.subsurface.radius = Rgb(0.12f, 0.08f, 0.05f);
+  m.subsurface.set_single(LobeKind::burley, Rgb(0.12f, 0.08f, 0.05f));
   m.subsurface.boundary = boundary;
   return m;
 }
@@ -46,11 +46,7 @@ std::unique_ptr<RenderScene> slab_scene(const MaterialDesc& m, int spp = 8, uint
   auto s = test::empty_scene(24, 24, spp, 10, {0, 10, 0.001f});
   s->settings.seed = seed;
   s->settings.max_depth = 2;
-  s->materials.push_back(m);
-  s->mesh_material.push_back(0);
-  s->subsurface_materials = {SubsurfaceMaterial::from_desc(m, 0)};
-  s->accel.add(box({-8, -6, -8}, {8, 0, 8}));
-  s->accel.set_probe_set(0, 0);
+  test::add_mesh(*s, box({-8, -6, -8}, {8, 0, 8}), test::add_material(*s, m));
   s->accel.commit();
   LightDesc env;
   env.type = LightType::Environment;
@@ -64,11 +60,9 @@ test::MeanVar furnace_error(const RenderScene& s, const Image& img, int channel,
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
       Ray r = s.camera->generate_ray({x + 0.5f, y + 0.5f}, {0.5f, 0.5f}, 0.5f);
-      float albedo = s.materials[0].albedo[channel];
+      float albedo = s.materials[0].albedo.value[channel];
       // Radiance leaving a semi-infinite slab under uniform light: albedo * B(cos theta_o).
-      float expected = albedo * (boundary_normalized_at_1 < 0
-                                     ? 1.0f
-                                     : SubsurfaceMaterial::from_desc(s.materials[0], 0).boundary.eval(-r.d.y));
+      float expected = albedo * (boundary_normalized_at_1 < 0 ? 1.0f : s.materials[0].subsurface.boundary.eval(-r.d.y));
       mv.add(img.pixel(x, y)[channel] - expected);
     }
   return mv;
@@ -89,16 +83,14 @@ TEST(SubsurfaceFurnace, LambertSlabReturnsItsAlbedoForEverySamplingOption) {
         Case{"3 lobes mis", true, true, true, false, true}, Case{"3 lobes widest", true, true, false, false, true},
         Case{"3 lobes one hit", true, false, true, false, true}}) {
     MaterialDesc m = subsurface_material();
-    m.subsurface.axes_mis = c.axes_mis;
-    m.subsurface.all_hits = c.all_hits;
-    m.subsurface.lobes_mis = c.lobes_mis;
-    m.subsurface.power_heuristic = c.power;
-    m.subsurface.axes_split = c.split;
+    m.subsurface.options.axes = c.split ? ProbeAxes::split : c.axes_mis ? ProbeAxes::mis : ProbeAxes::normal;
+    m.subsurface.options.hits = c.all_hits ? ProbeHits::all : ProbeHits::one;
+    m.subsurface.options.lobes = c.lobes_mis ? LobeSampling::mis : LobeSampling::widest;
+    m.subsurface.options.heuristic = c.power ? MisHeuristic::power : MisHeuristic::balance;
     if (c.three_lobes) {
-      m.subsurface.profile = SubsurfaceDesc::Profile::Lobes;
-      m.subsurface.lobes = {{ProfileLobeDesc::Kind::Gaussian, Rgb(0.5f), Rgb(0.02f)},
-                            {ProfileLobeDesc::Kind::Gaussian, Rgb(0.3f), Rgb(0.1f)},
-                            {ProfileLobeDesc::Kind::Cubic, Rgb(0.2f), Rgb(0.5f)}};
+      m.subsurface.lobes = {{LobeKind::gaussian, Rgb(0.5f), Rgb(0.02f)},
+                            {LobeKind::gaussian, Rgb(0.3f), Rgb(0.1f)},
+                            {LobeKind::cubic, Rgb(0.2f), Rgb(0.5f)}};
     }
     auto s = slab_scene(m, 64);
     Image img = render_frame(*s, {});
@@ -113,7 +105,7 @@ TEST(SubsurfaceFurnace, LambertSlabReturnsItsAlbedoForEverySamplingOption) {
 }
 
 TEST(SubsurfaceFurnace, FresnelSlabMatchesTheNormalizedBoundaryClosedForm) {
-  auto s = slab_scene(subsurface_material(SubsurfaceDesc::Boundary::Fresnel));
+  auto s = slab_scene(subsurface_material(BoundaryKind::fresnel));
   Image img = render_frame(*s, {});
   for (int ch = 0; ch < 3; ++ch) {
     auto e = furnace_error(*s, img, ch, 1);
@@ -126,16 +118,12 @@ TEST(SubsurfaceFurnace, SplitAxesAgreeWithTheSeedsAxisMisOnACurvedMesh) {
   // agree within their standard errors, and `split` has the lower variance.
   auto sphere_scene = [](bool split, uint64_t seed) {
     MaterialDesc m = subsurface_material();
-    m.subsurface.radius = Rgb(0.3f);
-    m.subsurface.axes_split = split;
+    m.subsurface.set_single(LobeKind::burley, Rgb(0.3f));
+    if (split) m.subsurface.options.axes = ProbeAxes::split;
     auto s = test::empty_scene(24, 24, 32, 14, {0, 0, 6});
     s->settings.seed = seed;
     s->settings.max_depth = 2;
-    s->materials = {m};
-    s->mesh_material = {0};
-    s->subsurface_materials = {SubsurfaceMaterial::from_desc(m, 0)};
-    s->accel.add(test::icosphere(0.7f, 4));
-    s->accel.set_probe_set(0, 0);
+    test::add_mesh(*s, test::icosphere(0.7f, 4), test::add_material(*s, m));
     s->accel.commit();
     LightDesc env;
     env.type = LightType::Environment;
@@ -159,13 +147,9 @@ TEST(SubsurfaceFurnace, InwardWoundMeshWithoutNormalsStillExitsOutwards) {
   MaterialDesc m = subsurface_material();
   auto s = test::empty_scene(24, 24, 32, 10, {0, 10, 0.001f});
   s->settings.max_depth = 2;
-  s->materials = {m};
-  s->mesh_material = {0};
-  s->subsurface_materials = {SubsurfaceMaterial::from_desc(m, 0)};
   TriangleMesh b = box({-8, -6, -8}, {8, 0, 8});
   for (size_t i = 0; i < b.indices.size(); i += 3) std::swap(b.indices[i + 1], b.indices[i + 2]);
-  s->accel.add(std::move(b));
-  s->accel.set_probe_set(0, 0);
+  test::add_mesh(*s, std::move(b), test::add_material(*s, m));
   s->accel.commit();
   LightDesc env;
   env.type = LightType::Environment;
@@ -186,7 +170,6 @@ TEST(SubsurfaceFurnace, SssAovIsTheWholeRadianceWithoutCoatAndZeroForDiffuse) {
     for (int x = 0; x < img.width; ++x) EXPECT_EQ(img.pixel(x, y)[c], img.pixel(x, y)[0]);
   MaterialDesc d;
   auto sd = slab_scene(d, 4);
-  sd->subsurface_materials = {std::nullopt};
   sd->settings.aovs = {"sss"};
   Image di = render_frame(*sd, {});
   EXPECT_EQ(di.pixel(12, 12)[di.channel_index("sss.R")], 0.0f);
@@ -211,8 +194,6 @@ TEST(Subsurface, ProbesAreTracedAtTheRayTime) {
   // Swap in the moving slab and a shutter-open camera.
   auto s2 = test::empty_scene(24, 24, 16, 10, {0, 10, 0.001f});
   s2->materials = r.materials;
-  s2->mesh_material = r.mesh_material;
-  s2->subsurface_materials = r.subsurface_materials;
   s2->settings = r.settings;
   CameraDesc cam;
   cam.fov_degrees = 10;
@@ -221,7 +202,7 @@ TEST(Subsurface, ProbesAreTracedAtTheRayTime) {
   TriangleMesh b2 = box({-8, -6, -8}, {8, 0, 8});
   b2.motion_positions = {up};
   s2->accel.add(std::move(b2));
-  s2->accel.set_probe_set(0, 0);
+  test::set_material(*s2, 0, 0);
   s2->accel.commit();
   LightDesc env;
   env.type = LightType::Environment;
@@ -243,22 +224,16 @@ TEST(Subsurface, ProbesAreTracedAtTheRayTime) {
 /// The slab as one mesh, or cut at x = 0 into two meshes in one set or in two sets.
 std::unique_ptr<RenderScene> split_slab(int pieces, bool same_set, uint64_t seed) {
   MaterialDesc m = subsurface_material();
-  m.subsurface.radius = Rgb(0.5f);  // a wide profile: the seam region is many pixels
+  m.subsurface.set_single(LobeKind::burley, Rgb(0.5f));  // a wide profile: the seam region is many pixels
   auto s = test::empty_scene(32, 16, 64, 20, {0, 10, 0.001f});
   s->settings.seed = seed;
   s->settings.max_depth = 2;
-  s->materials = {m, m};
-  s->subsurface_materials = {SubsurfaceMaterial::from_desc(m, 0), SubsurfaceMaterial::from_desc(m, same_set ? 0 : 1)};
+  int a = test::add_material(*s, m, 0), b = test::add_material(*s, m, same_set ? 0 : 1);
   if (pieces == 1) {
-    s->accel.add(box({-8, -6, -8}, {8, 0, 8}));
-    s->mesh_material = {0};
-    s->accel.set_probe_set(0, 0);
+    test::add_mesh(*s, box({-8, -6, -8}, {8, 0, 8}), a);
   } else {
-    s->accel.add(box({-8, -6, -8}, {0, 0, 8}, +1));
-    s->accel.add(box({0, -6, -8}, {8, 0, 8}, -1));
-    s->mesh_material = {0, 1};
-    s->accel.set_probe_set(0, 0);
-    s->accel.set_probe_set(1, same_set ? 0 : 1);
+    test::add_mesh(*s, box({-8, -6, -8}, {0, 0, 8}, +1), a);
+    test::add_mesh(*s, box({0, -6, -8}, {8, 0, 8}, -1), b);
   }
   s->accel.commit();
   // A quad light above; a cut between two sets removes the light arriving from across it.
@@ -291,7 +266,7 @@ TEST(Subsurface, OneSetBlursAcrossMeshesAndTwoSetsShowTheSeam) {
 }
 
 TEST(Subsurface, OneAndTwoThreadsAreBitIdentical) {
-  MaterialDesc m = subsurface_material(SubsurfaceDesc::Boundary::Fresnel);
+  MaterialDesc m = subsurface_material(BoundaryKind::fresnel);
   m.subsurface.coat = true;
   auto s = slab_scene(m, 4);
   FrameOptions one, two;

@@ -61,15 +61,21 @@ std::unique_ptr<RenderScene> empty_scene(int width, int height, int spp, float f
   return s;
 }
 
-int add_material(RenderScene& s, MaterialDesc m) {
-  s.materials.push_back(m);
+int add_material(RenderScene& s, MaterialDesc m, uint32_t set) {
+  s.materials.push_back(make_material(m, set));
   return int(s.materials.size() - 1);
+}
+
+void set_material(RenderScene& s, uint32_t object, int material) {
+  s.set_object_material(object, uint32_t(material));
+  const Material& m = s.materials[size_t(material)];
+  if (m.is_subsurface()) s.accel.set_probe_set(object, m.subsurface.set);
 }
 
 void add_mesh(RenderScene& s, TriangleMesh m, int material) {
   s.triangle_count += m.triangle_count();
-  s.accel.add(std::move(m));
-  s.mesh_material.push_back(material);
+  uint32_t id = s.accel.add(std::move(m));
+  set_material(s, id, material);
 }
 
 void add_light(RenderScene& s, const LightDesc& l) {

@@ -14,8 +14,11 @@ TriangleMesh floor_square(float s);
 /// A scene with the camera on +z looking at the origin, no meshes, no lights.
 std::unique_ptr<RenderScene> empty_scene(int width, int height, int spp, float fov = 30, Vec3 eye = {0, 0, 5});
 
-/// Material index of a new material appended to the scene.
-int add_material(RenderScene& s, MaterialDesc m);
+/// Material index of a new material appended to the scene (in subsurface set `set`).
+int add_material(RenderScene& s, MaterialDesc m, uint32_t set = 0);
+/// Gives object `object` (already added to s.accel) material `material`, and puts it in the
+/// material's subsurface set.
+void set_material(RenderScene& s, uint32_t object, int material);
 void add_mesh(RenderScene& s, TriangleMesh m, int material);
 void add_light(RenderScene& s, const LightDesc& l);
 

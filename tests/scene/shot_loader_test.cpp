@@ -82,12 +82,12 @@ TEST(GoodShot, AllKeysParseToTheirValues) {
   EXPECT_EQ(s.materials[0].name, "skin");
   EXPECT_EQ(s.materials[0].location, "/materials/skin");
   EXPECT_EQ(s.materials[0].type, MaterialType::CoatedDiffuse);
-  EXPECT_EQ(s.materials[0].albedo, Rgb(0.8f, 0.5f, 0.4f));
-  EXPECT_FLOAT_EQ(s.materials[0].roughness, 0.35f);
+  EXPECT_EQ(s.materials[0].albedo.value, Rgb(0.8f, 0.5f, 0.4f));
+  EXPECT_FLOAT_EQ(s.materials[0].roughness.value, 0.35f);
   EXPECT_FLOAT_EQ(s.materials[0].ior, 1.4f);
   EXPECT_EQ(s.materials[1].name, "floor");
   EXPECT_EQ(s.materials[1].type, MaterialType::Diffuse);
-  EXPECT_EQ(s.materials[1].albedo, Rgb(0.18f));
+  EXPECT_EQ(s.materials[1].albedo.value, Rgb(0.18f));
 
   ASSERT_EQ(s.objects.size(), 3u);
   EXPECT_EQ(s.objects[0].name, "head");
@@ -135,7 +135,7 @@ TEST(GoodShot, AbsentKeysGetTheDocumentedDefaults) {
   EXPECT_TRUE(s.lights.empty());
   ASSERT_EQ(s.materials.size(), 1u);
   EXPECT_EQ(s.materials[0].type, MaterialType::Diffuse);
-  EXPECT_EQ(s.materials[0].albedo, Rgb(0.8f));
+  EXPECT_EQ(s.materials[0].albedo.value, Rgb(0.8f));
   ASSERT_EQ(s.objects.size(), 1u);
   EXPECT_EQ(s.objects[0].name, "object0");
   EXPECT_EQ(s.objects[0].object_to_world.m, Mat4::identity());
@@ -170,7 +170,7 @@ TEST(GoodShot, LightDefaultsPerType) {
 TEST(GoodShot, CoatDefaults) {
   Shot s = parse(R"({"version": 1, "materials": {"c": {"type": "coated_diffuse"}}})");
   ASSERT_EQ(s.materials.size(), 1u);
-  EXPECT_FLOAT_EQ(s.materials[0].roughness, 0.2f);
+  EXPECT_FLOAT_EQ(s.materials[0].roughness.value, 0.2f);
   EXPECT_FLOAT_EQ(s.materials[0].ior, 1.5f);
 }
 
@@ -271,8 +271,8 @@ TEST(GoodShot, FurnaceScenesAreWhatTheRenderTestsExpect) {
     ASSERT_EQ(s.objects.size(), 1u);
     EXPECT_EQ(s.objects[0].mesh, norm(kSphere));
   }
-  EXPECT_EQ(load_shot(kScenes + "/furnace.json").materials[0].albedo, Rgb(1));
-  EXPECT_EQ(load_shot(kScenes + "/furnace_grey.json").materials[0].albedo, Rgb(0.5f));
+  EXPECT_EQ(load_shot(kScenes + "/furnace.json").materials[0].albedo.value, Rgb(1));
+  EXPECT_EQ(load_shot(kScenes + "/furnace_grey.json").materials[0].albedo.value, Rgb(0.5f));
 }
 
 // ---- paths --------------------------------------------------------------------------

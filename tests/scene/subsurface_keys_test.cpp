@@ -15,40 +15,47 @@ TEST(SubsurfaceKeys, DefaultsAndEveryKey) {
   const MaterialDesc& m0 = d.materials[0];
   EXPECT_EQ(m0.type, MaterialType::Subsurface);
   EXPECT_FLOAT_EQ(m0.ior, 1.4f);
-  EXPECT_EQ(m0.subsurface.profile, SubsurfaceDesc::Profile::Burley);
-  EXPECT_TRUE(m0.subsurface.axes_mis && m0.subsurface.all_hits && m0.subsurface.lobes_mis);
+  ASSERT_EQ(m0.subsurface.lobes.size(), 1u);
+  EXPECT_EQ(m0.subsurface.lobes[0].kind, LobeKind::burley);
+  EXPECT_EQ(m0.subsurface.lobes[0].radius, Rgb(1, 0.5f, 0.25f));
+  EXPECT_EQ(m0.subsurface.options.axes, ProbeAxes::mis);
+  EXPECT_EQ(m0.subsurface.options.hits, ProbeHits::all);
+  EXPECT_EQ(m0.subsurface.options.lobes, LobeSampling::mis);
+  EXPECT_FLOAT_EQ(m0.subsurface.albedo_blur, 0.5f);
   EXPECT_FALSE(m0.subsurface.coat);
   EXPECT_EQ(d.render.aovs, std::vector<std::string>{"sss"});
   Shot sp = test::parse(with_material(R"({"type": "subsurface", "probe_axes": "split"})"));
-  EXPECT_TRUE(sp.materials[0].subsurface.axes_split);
-  EXPECT_TRUE(sp.materials[0].subsurface.axes_mis);
+  EXPECT_EQ(sp.materials[0].subsurface.options.axes, ProbeAxes::split);
+  Shot named = test::parse(with_material(R"({"type": "subsurface", "profile": "gaussian", "radius": [1, 0.4, 0.2]})"));
+  ASSERT_EQ(named.materials[0].subsurface.lobes.size(), 1u);
+  EXPECT_EQ(named.materials[0].subsurface.lobes[0].kind, LobeKind::gaussian);
+  EXPECT_FLOAT_EQ(named.materials[0].subsurface.lobes[0].radius.b, 0.2f);
 
-  Shot s = test::parse(with_material(R"({"type": "subsurface", "albedo": [0.8, 0.5, 0.4], "radius": [1, 0.4, 0.2],
+  Shot s = test::parse(with_material(R"({"type": "subsurface", "albedo": [0.8, 0.5, 0.4], "albedo_blur": 0.25,
       "scale": 0.1, "ior": 1.33, "coat": {"roughness": 0.4}, "boundary": "lambert", "probe_axes": "normal",
       "probe_hits": "one", "lobe_sampling": "widest", "mis": "power", "diffuse_depth": 2, "sss_set": "head",
       "profile": [{"type": "gaussian", "weight": [0.2, 0.3, 0.4], "radius": 0.01},
                   {"type": "burley", "radius": [1, 0.5, 0.2]}]})"));
   const MaterialDesc& m = s.materials[0];
   const SubsurfaceDesc& ss = m.subsurface;
-  EXPECT_FLOAT_EQ(m.albedo.g, 0.5f);
-  EXPECT_FLOAT_EQ(ss.radius.b, 0.2f);
-  EXPECT_FLOAT_EQ(ss.scale, 0.1f);
+  EXPECT_FLOAT_EQ(m.albedo.value.g, 0.5f);
+  EXPECT_FLOAT_EQ(ss.albedo_blur, 0.25f);
+  EXPECT_FLOAT_EQ(ss.scale.value, 0.1f);
   EXPECT_FLOAT_EQ(m.ior, 1.33f);
   EXPECT_TRUE(ss.coat);
-  EXPECT_FLOAT_EQ(ss.coat_roughness, 0.4f);
-  EXPECT_EQ(ss.boundary, SubsurfaceDesc::Boundary::Lambert);
-  EXPECT_FALSE(ss.axes_mis);
-  EXPECT_FALSE(ss.all_hits);
-  EXPECT_FALSE(ss.lobes_mis);
-  EXPECT_TRUE(ss.power_heuristic);
+  EXPECT_FLOAT_EQ(ss.coat_roughness.value, 0.4f);
+  EXPECT_EQ(ss.boundary, BoundaryKind::lambert);
+  EXPECT_EQ(ss.options.axes, ProbeAxes::normal);
+  EXPECT_EQ(ss.options.hits, ProbeHits::one);
+  EXPECT_EQ(ss.options.lobes, LobeSampling::widest);
+  EXPECT_EQ(ss.options.heuristic, MisHeuristic::power);
   EXPECT_EQ(ss.diffuse_depth, 2);
   EXPECT_EQ(ss.set, "head");
-  ASSERT_EQ(ss.profile, SubsurfaceDesc::Profile::Lobes);
   ASSERT_EQ(ss.lobes.size(), 2u);
-  EXPECT_EQ(ss.lobes[0].kind, ProfileLobeDesc::Kind::Gaussian);
+  EXPECT_EQ(ss.lobes[0].kind, LobeKind::gaussian);
   EXPECT_FLOAT_EQ(ss.lobes[0].weight.b, 0.4f);
   EXPECT_FLOAT_EQ(ss.lobes[0].radius.r, 0.01f);
-  EXPECT_EQ(ss.lobes[1].kind, ProfileLobeDesc::Kind::Burley);
+  EXPECT_EQ(ss.lobes[1].kind, LobeKind::burley);
 }
 
 TEST(SubsurfaceKeys, Errors) {
@@ -64,6 +71,12 @@ TEST(SubsurfaceKeys, Errors) {
                      "/materials/skin/profile/0", "radius");
   test::expect_error(with_material(R"({"type": "subsurface", "coat": {"ior": 1.5}})"), "/materials/skin/coat/ior",
                      "unknown key");
+  // A list of lobes carries its own radii: a top-level radius beside it would be ignored.
+  test::expect_error(
+      with_material(R"({"type": "subsurface", "radius": 1, "profile": [{"type": "cubic", "radius": 1}]})"),
+      "/materials/skin/radius", "each lobe");
+  test::expect_error(with_material(R"({"type": "subsurface", "albedo_blur": 1.5})"), "/materials/skin/albedo_blur",
+                     "[0, 1]");
 }
 
 }  // namespace
@@ -75,12 +88,13 @@ namespace {
 TEST(CheckerAlbedo, ParsesAndRejectsBadColours) {
   Shot s = test::parse(R"({"version": 1, "materials": {"c": {"albedo": {"checker": {"scale": 4,
       "colors": [[1, 0, 0], 0.2]}}}}, "objects": [{"mesh": "meshes/sphere.obj", "material": "c"}]})");
-  ASSERT_TRUE(s.materials[0].albedo_checker);
-  const CheckerDesc& c = *s.materials[0].albedo_checker;
+  ASSERT_TRUE(s.materials[0].albedo.texture);
+  ASSERT_EQ(s.materials[0].albedo.texture->kind, TextureDesc::Kind::Checker);
+  const CheckerDesc& c = s.materials[0].albedo.texture->checker;
   EXPECT_FLOAT_EQ(c.scale, 4);
-  EXPECT_EQ(c.at({0.1f, 0.1f}), Rgb(1, 0, 0));
-  EXPECT_EQ(c.at({0.3f, 0.1f}), Rgb(0.2f));
-  EXPECT_EQ(c.at({0.3f, 0.3f}), Rgb(1, 0, 0));
+  EXPECT_EQ(c.a, Rgb(1, 0, 0));
+  EXPECT_EQ(c.b, Rgb(0.2f));
+  EXPECT_EQ(s.materials[0].albedo.value, Rgb(0.6f, 0.1f, 0.1f));
   test::expect_error(R"({"version": 1, "materials": {"c": {"albedo": {"checker": {"colors": [[2, 0, 0], 0.2]}}}}})",
                      "/materials/c/albedo/checker/colors/0/0", "[0, 1]");
   auto e = test::errors_of(R"({"version": 1, "materials": {"c": {"albedo": {"checkers": {}}}}})");

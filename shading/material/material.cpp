@@ -1,0 +1,83 @@
+#include "shading/material/material.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "shading/bsdf/lambert.h"
+
+namespace dermis {
+
+namespace {
+
+// why: a channel inactive at xo could still get light from a probe hit's albedo with b = 1;
+// a tiny shape albedo keeps it sampled without changing the profile's shape measurably.
+constexpr float kActiveAlbedo = 1e-4f;
+
+Rgb shape_albedo(Rgb a, float blur) {
+  if (blur < 1) return a;
+  return {std::max(a.r, kActiveAlbedo), std::max(a.g, kActiveAlbedo), std::max(a.b, kActiveAlbedo)};
+}
+
+float blend(float a, float b, float t) {
+  if (t <= 0) return a;
+  if (t >= 1) return b;
+  if (!(a > 0) || !(b > 0)) return 0;
+  return std::pow(a, 1 - t) * std::pow(b, t);
+}
+
+}  // namespace
+
+void Material::finalize() {
+  constant_profile_.reset();
+  if (kind == MaterialKind::subsurface && albedo.is_constant() && subsurface.scale.is_constant())
+    constant_profile_ = subsurface.profile.build(shape_albedo(clamp_albedo(albedo.value), subsurface.albedo_blur),
+                                                 subsurface.scale.value);
+}
+
+Rgb Material::albedo_at(const TextureContext& ctx) const { return clamp_albedo(albedo.eval(ctx)); }
+
+Vec3 Material::shading_normal(const ShadingPoint& sp) const {
+  if (!has_bump() || !sp.has_uv_derivatives) return sp.ns;
+  // Forward differences over half the footprint (pbrt-v4's BumpMap uses the same spacing).
+  float du = 0.5f * (std::abs(sp.duvdx.x) + std::abs(sp.duvdy.x));
+  float dv = 0.5f * (std::abs(sp.duvdx.y) + std::abs(sp.duvdy.y));
+  // why: a zero footprint (or an exactly aligned one) would divide by zero.
+  du = std::max(du, 1.0f / 2048);
+  dv = std::max(dv, 1.0f / 2048);
+  TextureContext c = sp.texture();
+  float h = bump.eval(c);
+  TextureContext cu = c, cv = c;
+  cu.uv.x += du;
+  cv.uv.y += dv;
+  float dhdu = bump_scale * (bump.eval(cu) - h) / du;
+  float dhdv = bump_scale * (bump.eval(cv) - h) / dv;
+  Vec3 n = cross(sp.dpdu + sp.ns * dhdu, sp.dpdv + sp.ns * dhdv);
+  float l = length(n);
+  if (!(l > 0) || !std::isfinite(l)) return sp.ns;
+  n = n / l;
+  // The UVs may be mirrored or the normal turned to the viewer: the bumped normal belongs to
+  // the side of the shading normal (the same displacement seen from either parametrisation).
+  return dot(n, sp.ns) < 0 ? -n : n;
+}
+
+Bsdf Material::bsdf(const TextureContext& ctx) const {
+  Rgb a = albedo_at(ctx);
+  if (kind == MaterialKind::coated_diffuse)
+    return Bsdf::coated_diffuse(a, std::clamp(roughness.eval(ctx), 0.0f, 1.0f), ior);
+  return Bsdf::diffuse(a);
+}
+
+RgbProfile Material::profile_at(const TextureContext& ctx, Rgb a) const {
+  if (constant_profile_) return *constant_profile_;
+  float s = subsurface.scale.eval(ctx);
+  // why: a painted scale of 0 (or a negative texel) would make a degenerate profile.
+  s = std::isfinite(s) && s > 1e-6f ? s : 1e-6f;
+  return subsurface.profile.build(shape_albedo(a, subsurface.albedo_blur), s);
+}
+
+Rgb Material::blended_albedo(Rgb a_o, Rgb a_i) const {
+  float b = subsurface.albedo_blur;
+  return {blend(a_o.r, a_i.r, b), blend(a_o.g, a_i.g, b), blend(a_o.b, a_i.b, b)};
+}
+
+}  // namespace dermis

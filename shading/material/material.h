@@ -1,0 +1,84 @@
+#pragma once
+/// Render-time materials: built once per shot from the shot file's material descriptions
+/// (src/render/materials.cpp does the conversion; src/scene keeps the file types), then
+/// evaluated at each shading point into a BSDF, or into the subsurface closure that the
+/// probe estimator uses (src/render/subsurface.cpp). Every colour or number an artist can
+/// paint is an RgbInput / FloatInput: a constant or a texture.
+///
+/// Bump mapping (J. F. Blinn, "Simulation of Wrinkled Surfaces", SIGGRAPH 1978): a height
+/// field h(u, v) displaces the surface along its shading normal by bump_scale * h (scene
+/// units), and the shading normal becomes that of the displaced surface,
+/// n' ~ (dpdu + dh/du n) x (dpdv + dh/dv n), with dh/du, dh/dv by forward differences over
+/// the pixel's UV footprint (half of it, at least 1/2048 of a UV unit). The geometry does
+/// not move: only shading sees the bump.
+
+#include <optional>
+#include <string>
+
+#include "shading/bsdf/bsdf.h"
+#include "shading/bssrdf/fresnel_boundary.h"
+#include "shading/bssrdf/probe.h"
+#include "shading/bssrdf/profile.h"
+#include "shading/material/shading_point.h"
+#include "shading/material/texture.h"
+
+namespace dermis {
+
+enum class MaterialKind { diffuse, coated_diffuse, subsurface };
+
+/// Parameters of the subsurface material (the probe estimator of King, Kulla, Conty and
+/// Fajardo, "BSSRDF Importance Sampling", SIGGRAPH 2013).
+struct SubsurfaceParams {
+  ProfileSpec profile;                                          ///< lobes, radii before `scale`
+  FloatInput scale{1.0f, {}};                                   ///< multiplies every radius (scene units)
+  SubsurfaceBoundary boundary = SubsurfaceBoundary::lambert();  ///< B at both ends
+  ProbeOptions options;
+  bool coat = false;                    ///< a GGX dielectric coat on top
+  FloatInput coat_roughness{0.3f, {}};  ///< GGX alpha = roughness^2
+  int diffuse_depth = 4;                ///< at this bounce and deeper: Lambertian
+  /// The albedo of the BSSRDF between a shading point xo and a probe hit xi is
+  /// A(xo)^(1 - b) A(xi)^b: b = 0 keeps the texture at xo sharp, b = 1 blurs it by the
+  /// profile (the probe hit's own material and UVs). The profile's shape stays normalized,
+  /// so a constant albedo renders the same for every b.
+  float albedo_blur = 0.5f;
+  uint32_t set = 0;  ///< subsurface set: which probe scene the probes are traced against
+};
+
+struct Material {
+  std::string name;
+  MaterialKind kind = MaterialKind::diffuse;
+  RgbInput albedo{Rgb(0.8f), {}};  ///< diffuse base, or the subsurface albedo
+  FloatInput roughness{0.2f, {}};  ///< coated_diffuse: coat roughness (alpha = roughness^2)
+  float ior = 1.5f;                ///< coat index (and the subsurface boundary's)
+  FloatInput bump{0.0f, {}};       ///< height field (first channel); no texture = no bump
+  float bump_scale = 0;            ///< scene units of displacement per unit of height
+  SubsurfaceParams subsurface;
+
+  /// Precomputes what does not vary over the surface (the profile when albedo and scale are
+  /// constant). Call once after filling the fields.
+  void finalize();
+
+  bool is_subsurface() const { return kind == MaterialKind::subsurface; }
+  bool has_bump() const { return bump.texture && bump_scale != 0; }
+  /// The albedo at a point, each channel clamped to [0, 1].
+  Rgb albedo_at(const TextureContext& ctx) const;
+  /// The shading normal at the point: the bumped normal when there is a bump (on the side
+  /// of sp.ns), else sp.ns exactly.
+  Vec3 shading_normal(const ShadingPoint& sp) const;
+  /// The BSDF at the point in its local frame (diffuse or coated; a subsurface material
+  /// deep in a path is a Lambertian of its albedo there).
+  Bsdf bsdf(const TextureContext& ctx) const;
+  /// The subsurface profile at a point whose albedo is `albedo` (albedo_at): the cached one
+  /// when albedo and scale are constant, else built here (no heap allocation). With
+  /// albedo_blur = 1 every channel with a lobe is active, since the probe hits' albedo alone
+  /// decides the colour.
+  RgbProfile profile_at(const TextureContext& ctx, Rgb albedo) const;
+  /// The albedo the subsurface estimator applies between xo (albedo a_o) and a probe hit
+  /// (a_i): a_o^(1 - b) a_i^b per channel.
+  Rgb blended_albedo(Rgb a_o, Rgb a_i) const;
+
+ private:
+  std::optional<RgbProfile> constant_profile_;
+};
+
+}  // namespace dermis

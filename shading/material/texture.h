@@ -1,0 +1,68 @@
+#pragma once
+/// Textures as shading sees them: an interface evaluated at a UV coordinate with its pixel
+/// footprint, and the material inputs that are either a constant or a texture. The image
+/// implementation (OpenImageIO's TextureSystem) lives in src/io and is injected when the
+/// shot's materials are built; procedural textures live here.
+
+#include <cmath>
+#include <memory>
+
+#include "src/core/rgb.h"
+#include "src/core/vec.h"
+
+namespace dermis {
+
+/// Where a texture is looked up: the UV coordinate (OBJ convention: v up) and the UV
+/// footprint of one pixel at the shading point (the change of uv per pixel along the two
+/// screen axes), which sets the filter width.
+struct TextureContext {
+  Vec2 uv;
+  Vec2 duvdx, duvdy;
+};
+
+/// A filtered texture in the renderer's working colour space (scene-linear). Thread-safe:
+/// evaluated concurrently by every render thread; deterministic for a given context.
+class Texture {
+ public:
+  virtual ~Texture() = default;
+  /// Filtered colour at the context (a one-channel texture is replicated to grey).
+  virtual Rgb rgb(const TextureContext& ctx) const = 0;
+  /// Filtered scalar at the context: the first channel.
+  virtual float scalar(const TextureContext& ctx) const = 0;
+};
+
+/// A colour input of a material: a constant, or a texture.
+struct RgbInput {
+  Rgb value;  ///< the constant (and what a textured input reports where no UVs exist)
+  std::shared_ptr<const Texture> texture;
+
+  bool is_constant() const { return !texture; }
+  Rgb eval(const TextureContext& ctx) const { return texture ? texture->rgb(ctx) : value; }
+};
+
+/// A scalar input of a material: a constant, or a texture's first channel.
+struct FloatInput {
+  float value = 0;
+  std::shared_ptr<const Texture> texture;
+
+  bool is_constant() const { return !texture; }
+  float eval(const TextureContext& ctx) const { return texture ? texture->scalar(ctx) : value; }
+};
+
+/// A procedural checker in UV space: `scale` squares per UV unit, alternating colours `a`
+/// (where floor(u s) + floor(v s) is even) and `b`. Unfiltered (point sampled).
+class CheckerTexture final : public Texture {
+ public:
+  CheckerTexture(float scale, Rgb a, Rgb b) : scale_(scale), a_(a), b_(b) {}
+  Rgb rgb(const TextureContext& ctx) const override {
+    long i = long(std::floor(ctx.uv.x * scale_)) + long(std::floor(ctx.uv.y * scale_));
+    return (i & 1) ? b_ : a_;
+  }
+  float scalar(const TextureContext& ctx) const override { return rgb(ctx).r; }
+
+ private:
+  float scale_;
+  Rgb a_, b_;
+};
+
+}  // namespace dermis

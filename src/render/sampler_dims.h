@@ -1,0 +1,49 @@
+#pragma once
+/// Which sampler dimension pair each random decision of a path uses. A path's camera
+/// sample takes the first kCameraDims pairs; bounce k then owns kDimsPerBounce pairs from
+/// kCameraDims + k * kDimsPerBounce, so that a decision at bounce k uses the same
+/// low-discrepancy dimensions whatever the earlier bounces drew. Decisions beyond one per
+/// pair (the k-th probe hit's light sample, ...) use hashed extra pairs keyed by the same
+/// named dimension.
+
+#include <cstdint>
+
+#include "src/core/sampler.h"
+
+namespace dermis {
+
+/// Camera sample pairs: pixel filter, lens, shutter time.
+enum class CameraDim : uint32_t { filter = 0, lens = 1, time = 2, count };
+inline constexpr uint32_t kCameraDims = uint32_t(CameraDim::count);
+
+/// Pairs of one bounce.
+enum class BounceDim : uint32_t {
+  branch = 0,    ///< x: BSDF lobe, or coat vs subsurface; y: which probe hit the path continues from
+  light = 1,     ///< the light sample's position (first shaded probe hit: later hits use extras)
+  scatter = 2,   ///< the BSDF or exit-lobe direction
+  roulette = 3,  ///< x: Russian roulette
+  probe = 4,     ///< the probe: x axis/channel/lobe/radius, y angle (split axes: extras 1, 2)
+  pick = 5,      ///< x: which light (NEE); y: the probe hit kept by `probe_hits: one`
+  count
+};
+inline constexpr uint32_t kDimsPerBounce = 6;
+static_assert(uint32_t(BounceDim::count) <= kDimsPerBounce, "a bounce uses more pairs than it owns");
+
+/// The dimensions of one bounce of one path sample.
+class BounceSampler {
+ public:
+  BounceSampler(Sampler& s, int depth) : s_(s), base_(kCameraDims + uint32_t(depth) * kDimsPerBounce) {}
+  /// The low-discrepancy pair of dimension `d`.
+  Vec2 get(BounceDim d) {
+    s_.set_dimension(base_ + uint32_t(d));
+    return s_.next_2d();
+  }
+  /// The k-th extra (hashed) pair of dimension `d`, k >= 1 (k = 0 would be get(d)'s role).
+  Vec2 extra(BounceDim d, uint32_t k) const { return s_.extra_2d(base_ + uint32_t(d), k); }
+
+ private:
+  Sampler& s_;
+  uint32_t base_;
+};
+
+}  // namespace dermis
