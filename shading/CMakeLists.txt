@@ -4,6 +4,7 @@ add_library(dermis_shading STATIC
   bsdf/bsdf.cpp
   bsdf/coat_table.cpp
   bsdf/coated_diffuse.cpp
+  bsdf/dielectric_coat.cpp
   bsdf/fresnel.cpp
   bsdf/lambert.cpp
   bsdf/microfacet.cpp)

@@ -9,21 +9,11 @@
 
 namespace dermis {
 
-namespace {
-float coat_fade(float ior) {
-  float eta = std::isfinite(ior) ? ior : CoatTable::kEtaMin;
-  return std::clamp((eta - 1) / (CoatTable::kEtaMin - 1), 0.0f, 1.0f);
-}
-}  // namespace
-
 CoatedDiffuse::CoatedDiffuse(Rgb albedo, float roughness, float ior)
-    : albedo_(clamp_albedo(albedo)),
-      ggx_(GgxDistribution::roughness_to_alpha(roughness)),
-      coat_(CoatTable::instance().slice(roughness, ior)),
-      coat_weight_(coat_fade(ior)),
-      bare_base_(albedo_ * ((1 - coat_weight_) * kInvPi)) {
-  float eta2 = coat_.eta * coat_.eta;
-  float K = coat_.transmittance_avg;
+    : albedo_(clamp_albedo(albedo)), coat_(roughness, ior), bare_base_(albedo_ * ((1 - coat_.weight()) * kInvPi)) {
+  const float coat_weight_ = coat_.weight();
+  float eta2 = coat_.eta() * coat_.eta();
+  float K = coat_.diffuse_transmittance();
   float avg = 0;
   for (int c = 0; c < 3; ++c) {
     float a = albedo_[c];
@@ -34,14 +24,6 @@ CoatedDiffuse::CoatedDiffuse(Rgb albedo, float roughness, float ior)
     avg += through * K;
   }
   base_albedo_avg_ = avg / 3;
-}
-
-float CoatedDiffuse::eval_coat(Vec3 wo, Vec3 wi) const {
-  if (!(wo.z > 0 && wi.z > 0)) return 0.0f;
-  Vec3 h = half_vector(wo, wi);
-  if (!(h.z > 0)) return 0.0f;
-  float F = fresnel_dielectric(dot(wo, h), coat_.eta);
-  return coat_weight_ * F * ggx_.D(h) * ggx_.G2(wo, wi) / (4 * wo.z * wi.z);
 }
 
 Rgb CoatedDiffuse::eval_base(Vec3 wo, Vec3 wi) const {
@@ -55,11 +37,11 @@ float CoatedDiffuse::coat_probability(float mu_o) const {
   // cosine-sampled like the base under the coat.
   float r = coat_.fbar(mu_o);
   float sum = r + (1 - r) * base_albedo_avg_;
-  return coat_weight_ * (sum > 0 ? r / sum : 1.0f);
+  return coat_.weight() * (sum > 0 ? r / sum : 1.0f);
 }
 
 float CoatedDiffuse::pdf_mixture(Vec3 wo, Vec3 wi, float p_coat) const {
-  return p_coat * ggx_.reflection_pdf(wo, wi) + (1 - p_coat) * cosine_hemisphere_pdf(wi.z);
+  return p_coat * coat_.pdf(wo, wi) + (1 - p_coat) * cosine_hemisphere_pdf(wi.z);
 }
 
 float CoatedDiffuse::pdf(Vec3 wo, Vec3 wi) const {
@@ -72,7 +54,7 @@ std::optional<BsdfSample> CoatedDiffuse::sample(Vec3 wo, float u_lobe, Vec2 u) c
   float p_coat = coat_probability(wo.z);
   Vec3 wi;
   if (u_lobe < p_coat) {
-    wi = reflect(wo, ggx_.sample_visible(wo, u));
+    wi = coat_.sample(wo, u);
   } else {
     wi = square_to_cosine_hemisphere(u);
   }

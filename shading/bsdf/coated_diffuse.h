@@ -44,6 +44,7 @@
 
 #include "shading/bsdf/bsdf_sample.h"
 #include "shading/bsdf/coat_table.h"
+#include "shading/bsdf/dielectric_coat.h"
 #include "shading/bsdf/microfacet.h"
 
 namespace dermis {
@@ -57,15 +58,15 @@ class CoatedDiffuse {
 
   Rgb albedo() const { return albedo_; }
   /// The index the coat's terms use (at least CoatTable::kEtaMin).
-  float eta() const { return coat_.eta; }
+  float eta() const { return coat_.eta(); }
   /// Weight s of the coated layer against the bare base (1 unless eta < kEtaMin).
-  float coat_weight() const { return coat_weight_; }
-  const GgxDistribution& distribution() const { return ggx_; }
+  float coat_weight() const { return coat_.weight(); }
+  const GgxDistribution& distribution() const { return coat_.distribution(); }
 
   /// f(wo, wi) without the cosine; zero unless both directions are above the surface.
   Rgb eval(Vec3 wo, Vec3 wi) const { return Rgb(eval_coat(wo, wi)) + eval_base(wo, wi); }
   /// The coat's specular reflection term alone (grey), including the weight s.
-  float eval_coat(Vec3 wo, Vec3 wi) const;
+  float eval_coat(Vec3 wo, Vec3 wi) const { return coat_.eval(wo, wi); }
   /// The diffuse terms alone: the base through the coat, and the faded bare base.
   Rgb eval_base(Vec3 wo, Vec3 wi) const;
   /// Solid-angle density of sample().
@@ -79,14 +80,14 @@ class CoatedDiffuse {
   float coat_probability(float mu_o) const;
   /// Fbar(mu): fraction reflected by the coat's visible microfacets.
   float coat_reflectance(float mu) const { return coat_.fbar(mu); }
+  /// The coat itself.
+  const DielectricCoat& coat() const { return coat_; }
 
  private:
   float pdf_mixture(Vec3 wo, Vec3 wi, float p_coat) const;
 
   Rgb albedo_;
-  GgxDistribution ggx_;
-  CoatTable::Slice coat_;
-  float coat_weight_;      // s, see above
+  DielectricCoat coat_;
   Rgb base_scale_;         // s a / (pi (eta^2 (1 - a) + a K)), per channel
   Rgb bare_base_;          // (1 - s) a / pi
   float base_albedo_avg_;  // mean over channels of a K / (eta^2 (1 - a) + a K): the base's albedo per unit Tbar(mu_o)

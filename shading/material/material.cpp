@@ -29,6 +29,9 @@ float blend(float a, float b, float t) {
 
 void Material::finalize() {
   constant_profile_.reset();
+  constant_exit_norm_ = 0;
+  if (kind == MaterialKind::subsurface && subsurface.coat && subsurface.coat_roughness.is_constant())
+    constant_exit_norm_ = coat_exit_normalization(subsurface_coat({}));
   if (kind == MaterialKind::subsurface && albedo.is_constant() && subsurface.scale.is_constant())
     constant_profile_ = subsurface.profile.build(shape_albedo(clamp_albedo(albedo.value), subsurface.albedo_blur),
                                                  subsurface.scale.value);
@@ -73,6 +76,25 @@ RgbProfile Material::profile_at(const TextureContext& ctx, Rgb a) const {
   // why: a painted scale of 0 (or a negative texel) would make a degenerate profile.
   s = std::isfinite(s) && s > 1e-6f ? s : 1e-6f;
   return subsurface.profile.build(shape_albedo(a, subsurface.albedo_blur), s);
+}
+
+std::optional<DielectricCoat> Material::subsurface_coat(const TextureContext& ctx) const {
+  if (kind != MaterialKind::subsurface || !subsurface.coat) return std::nullopt;
+  return DielectricCoat(std::clamp(subsurface.coat_roughness.eval(ctx), 0.0f, 1.0f), ior);
+}
+
+float Material::coat_exit_normalization(const std::optional<DielectricCoat>& coat) const {
+  if (!coat) return 1;
+  if (constant_exit_norm_ > 0) return constant_exit_norm_;
+  // Midpoint rule in mu^2 (uniform in cosine-weighted solid angle): smooth integrand.
+  constexpr int kN = 64;
+  double sum = 0;
+  for (int k = 0; k < kN; ++k) {
+    float mu = std::sqrt((float(k) + 0.5f) / kN);
+    sum += double(subsurface.boundary.eval(mu)) * coat->transmittance(mu);
+  }
+  double k_prime = sum / kN;
+  return k_prime > 0 ? float(1 / k_prime) : 1.0f;
 }
 
 Rgb Material::blended_albedo(Rgb a_o, Rgb a_i) const {

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "shading/bsdf/bsdf.h"
+#include "shading/bsdf/dielectric_coat.h"
 #include "shading/bssrdf/fresnel_boundary.h"
 #include "shading/bssrdf/probe.h"
 #include "shading/bssrdf/profile.h"
@@ -77,8 +78,18 @@ struct Material {
   /// (a_i): a_o^(1 - b) a_i^b per channel.
   Rgb blended_albedo(Rgb a_o, Rgb a_i) const;
 
+  /// A subsurface material's coat at a point (none without `coat`): light enters and leaves
+  /// the medium through it, T(mu) at each end.
+  std::optional<DielectricCoat> subsurface_coat(const TextureContext& ctx) const;
+  /// 1 / (2 int_0^1 B(mu) T(mu) mu dmu) for that coat (1 without one): the exit lobe
+  /// B T / pi times this integrates to one over the hemisphere, so a white medium under a
+  /// coat returns everything the coat lets in (and the coat reflects the rest). Cached when
+  /// the coat's roughness is constant.
+  float coat_exit_normalization(const std::optional<DielectricCoat>& coat) const;
+
  private:
   std::optional<RgbProfile> constant_profile_;
+  float constant_exit_norm_ = 0;  ///< cached coat_exit_normalization (0: not cached)
 };
 
 }  // namespace dermis

@@ -3,8 +3,6 @@
 #include <cmath>
 #include <vector>
 
-#include "shading/bsdf/fresnel.h"
-#include "shading/bsdf/microfacet.h"
 #include "src/core/sampling.h"
 #include "src/render/direct_light.h"
 #include "src/render/hit_point.h"
@@ -14,24 +12,23 @@ namespace dermis {
 
 namespace {
 
-/// The exit lobe B(cos theta_i) / pi, sampled by cosine.
+/// The exit lobe at a probe hit: B(cos theta_i) T(cos theta_i) n / pi through the hit
+/// material's boundary and coat (T = n = 1 without a coat; n = Material::
+/// coat_exit_normalization), sampled by cosine.
 struct ExitLobe {
   const SubsurfaceBoundary& b;
-  Rgb eval(Vec3, Vec3 wi) const { return Rgb(wi.z > 0 ? b.eval(wi.z) * kInvPi : 0.0f); }
+  const std::optional<DielectricCoat>& coat;
+  float norm;
+  float factor(float mu) const { return mu > 0 ? b.eval(mu) * (coat ? coat->transmittance(mu) * norm : 1.0f) : 0.0f; }
+  Rgb eval(Vec3, Vec3 wi) const { return Rgb(factor(wi.z) * kInvPi); }
   float pdf(Vec3, Vec3 wi) const { return cosine_hemisphere_pdf(wi.z); }
 };
 
-/// The coat's specular reflection: F(wo.h) D G2 / (4 cos_o cos_i), by visible normals.
+/// The coat's specular reflection (DielectricCoat), as a lobe for next-event estimation.
 struct CoatLobe {
-  const GgxDistribution& ggx;
-  float ior;
-  Rgb eval(Vec3 wo, Vec3 wi) const {
-    if (wo.z <= 0 || wi.z <= 0) return {};
-    Vec3 h = half_vector(wo, wi);
-    if (length_squared(h) == 0) return {};
-    return Rgb(fresnel_dielectric(dot(wo, h), ior) * ggx.D(h) * ggx.G2(wo, wi) / (4 * wo.z * wi.z));
-  }
-  float pdf(Vec3 wo, Vec3 wi) const { return ggx.reflection_pdf(wo, wi); }
+  const DielectricCoat& coat;
+  Rgb eval(Vec3 wo, Vec3 wi) const { return Rgb(coat.eval(wo, wi)); }
+  float pdf(Vec3 wo, Vec3 wi) const { return coat.pdf(wo, wi); }
 };
 
 /// One probe hit: its shading point (its own object), its material and the weight
@@ -53,25 +50,25 @@ struct ProbeContext {
   float cone_width;    ///< xo's footprint, for the hits' texture lookups
 };
 
-/// Probability of taking the coat's specular branch: its reflectance at this angle,
-/// kept away from 0 and 1 so that neither branch starves.
-float coat_probability(const Material& m, float cos_o) {
-  if (!m.subsurface.coat) return 0;
-  return std::clamp(fresnel_dielectric(cos_o, m.ior), 0.05f, 0.95f);
+/// Probability of taking the coat's specular branch: its reflectance against what the
+/// medium returns through it (as in CoatedDiffuse), kept away from 0 and 1 so that neither
+/// branch starves.
+float coat_probability(const std::optional<DielectricCoat>& coat, float cos_o, Rgb albedo) {
+  if (!coat) return 0;
+  float r = coat->reflectance(cos_o);
+  float sum = r + (1 - r) * albedo.average();
+  return std::clamp(sum > 0 ? r / sum : 1.0f, 0.05f, 0.95f);
 }
 
-Scatter scatter_coat(const RenderScene& s, const Material& m, const ShadingPoint& xo, const Frame& frame, Vec3 wo_local,
-                     float p_coat, BounceSampler& bs, uint64_t& rays) {
-  GgxDistribution ggx(
-      GgxDistribution::roughness_to_alpha(std::clamp(m.subsurface.coat_roughness.eval(xo.texture()), 0.0f, 1.0f)));
-  CoatLobe lobe{ggx, m.ior};
+Scatter scatter_coat(const RenderScene& s, const DielectricCoat& coat, const ShadingPoint& xo, const Frame& frame,
+                     Vec3 wo_local, float p_coat, BounceSampler& bs, uint64_t& rays) {
+  CoatLobe lobe{coat};
   Scatter out;
   Vec2 u_light = bs.get(BounceDim::light);
   Vec2 u_dir = bs.get(BounceDim::scatter);
   float u_pick = bs.get(BounceDim::pick).x;
   out.direct = sample_direct(s, xo, frame, lobe, wo_local, xo.time, u_pick, u_light, rays) * (1 / p_coat);
-  Vec3 m_local = ggx.sample_visible(wo_local, u_dir);
-  Vec3 wi = reflect(wo_local, m_local);
+  Vec3 wi = coat.sample(wo_local, u_dir);
   float pdf = lobe.pdf(wo_local, wi);
   if (wi.z <= 0 || !(pdf > 0)) return out;
   out.next = true;
@@ -79,7 +76,10 @@ Scatter scatter_coat(const RenderScene& s, const Material& m, const ShadingPoint
   out.ng = xo.ng;
   out.wi = frame.to_world(wi);
   out.weight = lobe.eval(wo_local, wi) * (wi.z / (pdf * p_coat));
-  out.pdf = pdf * p_coat;
+  // why the branch's own density (not p_coat pdf): next-event estimation above weighs its
+  // light samples against `pdf`, and the two MIS weights must be a partition of unity for
+  // the same pair of densities (both conditional on the coat branch).
+  out.pdf = pdf;
   return out;
 }
 
@@ -136,15 +136,16 @@ Frame exit_frame(const ProbeHit& h) { return Frame::from_normal_tangent(h.materi
 Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, const Frame& frame,
                            Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays) {
   Vec2 u_branch = bs.get(BounceDim::branch);  // x: coat or subsurface; y: which hit continues
-  float p_coat = coat_probability(m, wo_local.z);
-  if (u_branch.x < p_coat) return scatter_coat(s, m, xo, frame, wo_local, p_coat, bs, rays);
+  TextureContext ctx = xo.texture();
+  Rgb albedo = m.albedo_at(ctx);
+  std::optional<DielectricCoat> coat = m.subsurface_coat(ctx);
+  float p_coat = coat_probability(coat, wo_local.z, albedo);
+  if (u_branch.x < p_coat) return scatter_coat(s, *coat, xo, frame, wo_local, p_coat, bs, rays);
 
   Scatter out;
   out.subsurface = true;
-  // Entry: the boundary term at wo, and the branch probability divided out.
-  float entry = m.subsurface.boundary.eval(wo_local.z) / (1 - p_coat);
-  TextureContext ctx = xo.texture();
-  Rgb albedo = m.albedo_at(ctx);
+  // Entry: through the coat (T), the boundary term at wo, the branch probability divided out.
+  float entry = m.subsurface.boundary.eval(wo_local.z) * (coat ? coat->transmittance(wo_local.z) : 1.0f) / (1 - p_coat);
   ProbeContext c{s, m, xo, Frame::from_normal_tangent(xo.ns, xo.dpdu), m.profile_at(ctx, albedo), albedo, cone_width};
   static thread_local std::vector<ProbeHit> hits;
   sample_probes(c, bs, hits, rays);
@@ -170,7 +171,8 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     const ProbeHit& h = hits[i];
     Vec2 u_light = i == first ? u_light0 : bs.extra(BounceDim::light, uint32_t(i));
     float u_light_pick = i == first ? u_pick.x : bs.extra(BounceDim::pick, uint32_t(i)).x;
-    ExitLobe exit{h.material->subsurface.boundary};
+    std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());
+    ExitLobe exit{h.material->subsurface.boundary, exit_coat, h.material->coat_exit_normalization(exit_coat)};
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
     Rgb d = sample_direct(s, h.sp, exit_frame(h), exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
     out.direct += d * h.weight * one_scale * entry;
@@ -196,8 +198,10 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     out.next = false;
     return out;
   }
-  // f cos / pdf of the cosine-sampled exit lobe is B(cos theta_i).
-  out.weight = hj.weight * one_scale * (entry * hj.material->subsurface.boundary.eval(wi.z) / pj);
+  // f cos / pdf of the cosine-sampled exit lobe is its factor B T n.
+  std::optional<DielectricCoat> exit_coat = hj.material->subsurface_coat(hj.sp.texture());
+  ExitLobe exit{hj.material->subsurface.boundary, exit_coat, hj.material->coat_exit_normalization(exit_coat)};
+  out.weight = hj.weight * one_scale * (entry * exit.factor(wi.z) / pj);
   out.pdf = cosine_hemisphere_pdf(wi.z);
   return out;
 }
