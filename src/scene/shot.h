@@ -38,6 +38,12 @@ struct RenderSettings {
   /// Triangle budget of each subdivided object (its estimate is checked before dicing);
   /// the same default as geometry/subdiv's kDefaultMaxTriangles.
   uint64_t max_triangles = 50'000'000;
+  /// Adaptive sampling: a pixel stops once the estimated relative standard error of its
+  /// luminance (the largest in its 3 x 3 neighbourhood) is below this; 0 = every pixel takes
+  /// `spp` samples.
+  float noise_threshold = 0;
+  /// Samples every pixel takes before adaptive sampling may stop it; 0 = max(16, spp / 16).
+  int min_spp = 0;
 };
 
 struct CameraDesc {

@@ -27,9 +27,10 @@ using scene_detail::Reader;
 const std::vector<std::string> kTopKeys = {"$schema", "version",   "render",  "camera",
                                            "lights",  "materials", "objects", "color"};
 const std::vector<std::string> kRenderKeys = {"resolution", "spp",  "max_depth", "rr_depth", "seed",         "filter",
-                                              "output",     "aovs", "frames",    "fps",      "max_triangles"};
+                                              "output",     "aovs", "frames",    "fps",      "max_triangles",
+                                              "noise_threshold", "min_spp"};
 const std::vector<std::string> kFilterTypes = {"blackman-harris", "gaussian", "box"};
-const std::vector<std::string> kAovs = {"albedo", "N", "Z", "motion", "sss"};
+const std::vector<std::string> kAovs = {"albedo", "N", "Z", "motion", "sss", "samples"};
 const std::vector<std::string> kCameraKeys = {"type",           "fov",     "look_at",       "matrix",   "aperture",
                                               "focus_distance", "shutter", "shutter_curve", "animation"};
 const std::vector<std::string> kLightTypes = {"quad", "sphere", "distant", "environment"};
@@ -206,6 +207,9 @@ void ShotParser::parse_render(const Json& j, const std::string& p) {
     int64_t n = 0;
     if (r_.read_int64(v, q, n, Range::at_least(1))) rs.max_triangles = uint64_t(n);
   });
+  opt(j, p, "noise_threshold",
+      [&](const Json& v, const std::string& q) { r_.read_float(v, q, rs.noise_threshold, Range::closed(0, 1)); });
+  opt(j, p, "min_spp", [&](const Json& v, const std::string& q) { r_.read_int(v, q, rs.min_spp, Range::at_least(1)); });
 }
 
 void ShotParser::parse_filter(const Json& j, const std::string& p) {
