@@ -346,11 +346,26 @@ SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
   s.dpdu = e1;
   s.dpdv = cross(s.ng, e1);
   s.ns = s.ng;
+  s.p_offset = s.p;
   if (!m.corner_normals.empty()) {
     Vec3 n[3];
     normals_at(m, hit.prim, ray.time, n);
     Vec3 ns = normalize(n[0] * b0 + n[1] * hit.u + n[2] * hit.v);
     if (is_finite(ns) && length_squared(ns) > 0) s.ns = ns;
+    // The tangent planes of the corners, blended (Hanika 2021).
+    float b[3] = {b0, hit.u, hit.v};
+    Vec3 q = s.p;
+    for (int k = 0; k < 3; ++k) {
+      Vec3 nk = n[k];
+      float l2 = length_squared(nk);
+      if (!(l2 > 0)) continue;
+      Vec3 tk = s.p - nk * (dot(s.p - p[k], nk) / l2);
+      q = q + (tk - s.p) * b[k];
+    }
+    // Only outwards (seen from the side ns points to): in concave regions the flat triangle
+    // is already outside the smooth surface.
+    Vec3 side = dot(s.ng, s.ns) < 0 ? -s.ng : s.ng;
+    if (is_finite(q) && dot(q - s.p, side) > 0) s.p_offset = q;
   }
   if (!m.corner_uvs.empty()) {
     const Vec2* t = &m.corner_uvs[3 * size_t(hit.prim)];
@@ -373,6 +388,7 @@ SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
   if (!o.steps.empty()) {
     Transform xf = interpolate_steps(o.steps, ray.time).transform();
     s.p = xf.point(s.p);
+    s.p_offset = xf.point(s.p_offset);
     s.ng = normalize(xf.normal(s.ng));
     s.ns = normalize(xf.normal(s.ns));
     s.dpdu = xf.vector(s.dpdu);

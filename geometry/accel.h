@@ -38,6 +38,13 @@ struct SurfacePoint {
   Vec3 dpdu, dpdv;
   Vec2 uv;
   bool has_uv_derivatives = false;
+  /// Where rays leaving the point start (shadow and bounce rays): p moved to the smooth
+  /// surface the shading normals describe, so that a coarse tessellation does not shadow
+  /// its own terminator (J. Hanika, "Hacking the Shadow Terminator", Ray Tracing Gems II,
+  /// 2021: p projected onto the tangent plane of each corner's normal, the projections
+  /// blended by the barycentrics, kept only where that moves p out of the surface on the side
+  /// of ns). Equal to p for meshes without normals.
+  Vec3 p_offset;
 };
 
 /// One traced ray, for replaying a render's rays elsewhere (the ray-rate benchmark).

@@ -11,7 +11,11 @@
 namespace dermis {
 
 struct ShadingPoint {
-  Vec3 p;               ///< world position
+  Vec3 p;         ///< world position
+  Vec3 p_offset;  ///< where rays leaving the point start (shadow-terminator offset, geometry/accel.h)
+  /// p_offset lies off the triangle, on the smooth surface: rays leaving below the triangle's
+  /// plane are then traced (visibility decides) instead of rejected as leaks.
+  bool offset = false;
   Vec3 ng;              ///< unit geometric normal, on the side the path arrived from
   Vec3 ns;              ///< unit smooth shading normal (interpolated), on the same side as ng
   Vec3 dpdu;            ///< dp/du from the UVs (world units per UV unit); see has_uv_derivatives

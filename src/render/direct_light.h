@@ -32,14 +32,16 @@ Rgb sample_direct(const RenderScene& s, const ShadingPoint& sp, const Frame& fra
   int n = int(s.lights.size());
   int li = std::min(int(u_pick * float(n)), n - 1);
   const Light& light = s.lights[li];
-  auto ls = light.sample(sp.p, u);
+  auto ls = light.sample(sp.p_offset, u);  // lit from where its rays start (terminator offset)
   if (!ls || !(ls->pdf > 0) || ls->Li.is_black()) return {};
-  if (dot(ls->wi, sp.ng) <= 0) return {};  // below the geometric surface: no leaks
+  // Below the triangle: a leak from the surface itself, unless the ray starts on the smooth
+  // surface off the triangle (the terminator offset), where the shadow ray decides.
+  if (!sp.offset && dot(ls->wi, sp.ng) <= 0) return {};
   Vec3 wi_local = frame.to_local(ls->wi);
   Rgb f = lobe.eval(wo_local, wi_local);
   if (f.is_black()) return {};
   Ray shadow;
-  shadow.o = offset_ray_origin(sp.p, sp.ng, ls->wi);
+  shadow.o = offset_ray_origin(sp.p_offset, sp.ng, ls->wi);
   shadow.d = ls->wi;
   shadow.time = time;
   // Stop short of an area light's surface so the light itself does not occlude.

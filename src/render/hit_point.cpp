@@ -13,6 +13,8 @@ namespace {
 ShadingPoint from_surface(const SurfacePoint& g, const Hit& hit, float time) {
   ShadingPoint sp;
   sp.p = g.p;
+  sp.p_offset = g.p_offset;
+  sp.offset = !(g.p_offset.x == g.p.x && g.p_offset.y == g.p.y && g.p_offset.z == g.p.z);
   sp.ng = g.ng;
   sp.ns = g.ns;
   sp.dpdu = g.dpdu;
@@ -59,14 +61,18 @@ Vec3 tangent_towards(const ShadingPoint& sp, Vec3 dir) {
 
 ShadingPoint make_shading_point(const RenderScene& s, const Hit& hit, const Ray& ray, float cone_width) {
   ShadingPoint sp = from_surface(s.accel.surface(hit, ray), hit, ray.time);
+  if (!s.terminator_offset) sp.p_offset = sp.p, sp.offset = false;
   Vec3 wo = -ray.d;
   // Which side of the mesh's own orientation the path is on: a subsurface exit point
   // faces out on the same side of its surface (consistently wound meshes).
   sp.side = dot(sp.ng, wo) < 0 ? -1.0f : 1.0f;
-  // Two-sided shading: both normals face the viewer.
+  // Two-sided shading: both normals face the viewer. The terminator offset moved the point
+  // out on the side the normals point to: from the other side, rays start at the surface.
   if (sp.side < 0) {
     sp.ng = -sp.ng;
     sp.ns = -sp.ns;
+    sp.p_offset = sp.p;
+    sp.offset = false;
   }
   if (dot(sp.ns, wo) <= 0) sp.ns = sp.ng;  // shading normal facing away: fall back
   if (cone_width > 0) {
@@ -80,10 +86,13 @@ ShadingPoint make_shading_point(const RenderScene& s, const Hit& hit, const Ray&
 
 ShadingPoint make_probe_point(const RenderScene& s, const Hit& hit, const Ray& probe, float side, float cone_width) {
   ShadingPoint sp = from_surface(s.accel.surface(hit, probe), hit, probe.time);
+  if (!s.terminator_offset) sp.p_offset = sp.p, sp.offset = false;
   sp.side = side;
   if (side < 0) {
     sp.ng = -sp.ng;
     sp.ns = -sp.ns;
+    sp.p_offset = sp.p;
+    sp.offset = false;
   }
   if (cone_width > 0) {
     Vec3 t1 = tangent_towards(sp, sp.dpdu), t2 = cross(sp.ng, t1);

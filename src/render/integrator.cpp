@@ -66,9 +66,10 @@ Scatter scatter_bsdf(const RenderScene& s, const Bsdf& bsdf, const ShadingPoint&
   auto b = bsdf.sample(wo_local, u_lobe, u_bsdf);
   if (!b || !(b->pdf > 0)) return out;
   Vec3 wi = frame.to_world(b->wi);
-  if (dot(wi, sp.ng) <= 0) return out;  // the shading normal sent it into the surface
+  // The shading normal sent it into the surface (as next-event estimation decides).
+  if (!sp.offset && dot(wi, sp.ng) <= 0) return out;
   out.next = true;
-  out.p = sp.p;
+  out.p = sp.p_offset;
   out.ng = sp.ng;
   out.wi = wi;
   out.weight = b->weight;

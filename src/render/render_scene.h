@@ -31,6 +31,9 @@ struct RenderScene {
   std::vector<std::unique_ptr<Image>> maps;  ///< environment images owned here
   DirectStrategy strategy = DirectStrategy::Mis;
   bool motion_vectors = false;  ///< the "motion" AOV is requested
+  /// Rays leave shading points from the shadow-terminator offset (geometry/accel.h); tests
+  /// turn it off to show what it corrects.
+  bool terminator_offset = true;
   size_t triangle_count = 0;
 
   /// The material of an object.

@@ -71,10 +71,12 @@ Scatter scatter_coat(const RenderScene& s, const DielectricCoat& coat, const Sha
   Vec3 wi = coat.sample(wo_local, u_dir);
   float pdf = lobe.pdf(wo_local, wi);
   if (wi.z <= 0 || !(pdf > 0)) return out;
-  out.next = true;
-  out.p = xo.p;
-  out.ng = xo.ng;
   out.wi = frame.to_world(wi);
+  // Into the surface: rejected as next-event estimation rejects it (see sample_direct).
+  if (!xo.offset && dot(out.wi, xo.ng) <= 0) return out;
+  out.next = true;
+  out.p = xo.p_offset;
+  out.ng = xo.ng;
   out.weight = lobe.eval(wo_local, wi) * (wi.z / (pdf * p_coat));
   // why the branch's own density (not p_coat pdf): next-event estimation above weighs its
   // light samples against `pdf`, and the two MIS weights must be a partition of unity for
@@ -191,10 +193,10 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   Vec3 wi = square_to_cosine_hemisphere(bs.get(BounceDim::scatter));
   if (wi.z <= 0) return out;
   out.next = true;
-  out.p = hj.sp.p;
+  out.p = hj.sp.p_offset;
   out.ng = dot(hj.sp.ng, hj.sp.ns) >= 0 ? hj.sp.ng : -hj.sp.ng;
   out.wi = fj.to_world(wi);
-  if (dot(out.wi, out.ng) <= 0) {
+  if (!hj.sp.offset && dot(out.wi, out.ng) <= 0) {
     out.next = false;
     return out;
   }

@@ -169,3 +169,55 @@ TEST(CheckerAlbedo, AlbedoAovFollowsTheUvChecker) {
 
 }  // namespace
 }  // namespace dermis
+
+namespace dermis {
+namespace {
+
+/// A coarse icosphere (80 faces) with smooth vertex normals, lit from +x by a delta distant
+/// light, seen from +z: the terminator runs down the middle of the image.
+Image coarse_sphere(bool offset) {
+  auto s = test::empty_scene(48, 48, 4, 30, {0, 0, 5});
+  s->settings.max_depth = 1;
+  s->settings.aovs = {"N"};
+  s->terminator_offset = offset;
+  TriangleMesh m = test::icosphere(1, 1);
+  for (uint32_t i : m.indices) m.corner_normals.push_back(normalize(m.positions[i]));
+  MaterialDesc d;
+  d.albedo = Rgb(0.8f);
+  test::add_mesh(*s, std::move(m), test::add_material(*s, d));
+  s->accel.commit();
+  LightDesc sun;
+  sun.type = LightType::Distant;
+  sun.angle_degrees = 0;
+  sun.direction = {-1, 0, 0};
+  sun.intensity = 3;
+  test::add_light(*s, sun);
+  return render_frame(*s, {});
+}
+
+/// Pixels whose shading normal faces the light (n.l > 0.05) but that render below half of
+/// the Lambert value albedo E n.l / pi: the dark blotches of a self-shadowed terminator.
+int dark_blotches(const Image& img, int& lit) {
+  int N = img.channel_index("N.X"), dark = 0;
+  lit = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const float* p = img.pixel(x, y);
+      if (p[3] < 1 || p[N] < 0.05f) continue;
+      ++lit;
+      if (p[1] < 0.5f * 0.8f * kInvPi * 3 * p[N]) ++dark;
+    }
+  return dark;
+}
+
+TEST(ShadowTerminator, CoarseSmoothSphereIsNotShadowedByItsOwnFacets) {
+  int lit_off = 0, lit_on = 0;
+  int without = dark_blotches(coarse_sphere(false), lit_off);
+  int with = dark_blotches(coarse_sphere(true), lit_on);
+  ASSERT_GT(lit_on, 200);
+  EXPECT_GT(without, lit_off / 20) << "the scene does not show the artifact";
+  EXPECT_EQ(with, 0) << "of " << lit_on << " lit pixels";
+}
+
+}  // namespace
+}  // namespace dermis
