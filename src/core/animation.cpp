@@ -15,7 +15,26 @@ Mat4 Trs::matrix() const {
   return m;
 }
 
-Transform Trs::transform() const { return Transform::from_matrix(matrix()); }
+Transform Trs::transform() const {
+  // M = T R S has the inverse S^-1 R^T T^-1: no general inversion (which costs a pivoted
+  // elimination per hit and cannot fail here). A scale component interpolated through zero is
+  // held at +-1e-12 so that the inverse stays finite.
+  Mat4 r = quat_to_matrix(rotate);
+  Vec3 s = scale;
+  for (int k = 0; k < 3; ++k)
+    if (!(std::abs(s[k]) >= 1e-12f)) s[k] = std::signbit(s[k]) ? -1e-12f : 1e-12f;
+  Mat4 m, inv;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      m(i, j) = r(i, j) * s[j];
+      inv(i, j) = r(j, i) / s[i];
+    }
+    m(i, 3) = translate[i];
+  }
+  for (int i = 0; i < 3; ++i)
+    inv(i, 3) = -(inv(i, 0) * translate.x + inv(i, 1) * translate.y + inv(i, 2) * translate.z);
+  return {m, inv};
+}
 
 bool decompose(const Mat4& m, Trs& out) {
   Vec3 c[3];

@@ -85,3 +85,31 @@ TEST(Animation, LinearAndSmoothHitTheKeys) {
 
 }  // namespace
 }  // namespace dermis
+
+namespace dermis {
+namespace {
+
+TEST(Trs, AnalyticInverseMatchesTheGeneralInverse) {
+  Pcg32 rng(17);
+  for (int i = 0; i < 200; ++i) {
+    Trs t;
+    t.translate = {rng.uniform() * 20 - 10, rng.uniform() * 20 - 10, rng.uniform() * 20 - 10};
+    t.rotate = quat_from_axis_angle(normalize(Vec3{rng.uniform() - 0.5f, rng.uniform() - 0.5f, rng.uniform() - 0.5f}),
+                                    rng.uniform() * 360);
+    t.scale = {0.1f + rng.uniform() * 3, (rng.uniform() < 0.5f ? -1.0f : 1.0f) * (0.1f + rng.uniform() * 3),
+               0.1f + rng.uniform() * 3};
+    Transform a = t.transform(), b = Transform::from_matrix(t.matrix());
+    for (int k = 0; k < 16; ++k) {
+      EXPECT_NEAR(a.m.m[size_t(k)], b.m.m[size_t(k)], 1e-5f);
+      EXPECT_NEAR(a.inv.m[size_t(k)], b.inv.m[size_t(k)], 2e-4f * (1 + std::abs(b.inv.m[size_t(k)])));
+    }
+  }
+  // A scale interpolated through zero still has a finite inverse.
+  Trs z;
+  z.scale = {0, 1, 1};
+  Transform t = z.transform();
+  for (float v : t.inv.m) EXPECT_TRUE(std::isfinite(v));
+}
+
+}  // namespace
+}  // namespace dermis
