@@ -1,2 +1,2 @@
-add_library(dermis_geometry STATIC accel.cpp embree_device.cpp obj_reader.cpp)
-target_link_libraries(dermis_geometry PUBLIC dermis_core PRIVATE embree tinyobjloader::tinyobjloader)
+add_library(dermis_geometry STATIC accel.cpp embree_device.cpp obj_file.cpp obj_reader.cpp)
+target_link_libraries(dermis_geometry PUBLIC dermis_core PRIVATE embree)

@@ -33,9 +33,13 @@ struct TriangleMesh {
   void transform_steps(const std::vector<Transform>& xf);
 };
 
-/// Read an OBJ file (tinyobjloader), triangulating polygons. Errors (missing file, parse
-/// errors with line numbers, indices out of range, non-finite positions, faces with
-/// fewer than three vertices) throw dermis::Error naming the file and the place.
+/// Read an OBJ file with the strict reader of obj_file.h and fan-triangulate its faces
+/// from their first corner (n-gons should be convex); fan triangles that repeat a vertex
+/// are left out (they have no area). Corner UVs and normals come from the faces' `vt` and
+/// `vn` indices (all faces have them, or none); a corner whose `vn` is zero takes its
+/// triangle's geometric normal. Throws dermis::Error for everything read_obj_file refuses
+/// (each entry at file:line:col, prefixed "object 'name': ") and for a mesh of which no
+/// triangle is left.
 TriangleMesh read_obj(const std::string& path, const std::string& name);
 
 }  // namespace dermis

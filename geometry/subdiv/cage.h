@@ -4,8 +4,8 @@
 ///
 /// Tag syntax follows OpenSubdiv's regression shapes and RenderMan's `t` records:
 /// `t name nints/nfloats/nstrings ints... floats... strings...`, vertex and face indices
-/// 0-based. Sources: OpenSubdiv `regression/common/far_utils.h` (tag meanings),
-/// tinyobjloader 2.0 (`v`/`vt`/`f` records).
+/// 0-based. Sources: OpenSubdiv `regression/common/far_utils.h` (tag meanings); the OBJ
+/// records are read by geometry/obj_file.h.
 
 #include <cstdint>
 #include <optional>
@@ -62,18 +62,19 @@ struct Cage {
   size_t face_count() const { return face_vertex_counts.size(); }
 };
 
-/// Read a cage from an OBJ file: `v`, `vt`, n-gon `f` records and the tags above (`vn` is
-/// ignored: normals come from the limit surface; all `o`/`g` groups form one cage, faces
-/// numbered in file order). Throws dermis::Error naming the file and
-/// line for: a missing or unparsable file, non-numeric or non-finite coordinates, faces
-/// with fewer than 3 vertices or more than 255 (tinyobjloader's limit), indices out of
-/// range, UVs on some faces only, malformed or unknown tags, tags naming vertices, edges
-/// or faces that do not exist, and non-manifold or inconsistently oriented edges.
+/// Read a cage from an OBJ file with the strict reader of geometry/obj_file.h (`v`, `vt`,
+/// n-gon `f` with any index form; `vn` records are checked but unused: normals come from
+/// the limit surface; all `o`/`g` groups form one cage, faces numbered in file order) and
+/// apply its `t` tags. Throws dermis::Error naming the file, the line (and column for
+/// records) and the object for everything read_obj_file refuses, malformed or unknown
+/// tags, hierarchical edits (`vertexedit`, `edgeedit`, `faceedit`: OpenSubdiv 3 has none),
+/// and the cage errors of check_cage (tags naming vertices, edges or faces that do not exist).
 Cage read_cage_obj(const std::string& path, const std::string& name);
 
 /// Only the `v` records of an OBJ file, in order: one pose of a mesh sequence whose
-/// topology comes from read_cage_obj. Throws dermis::Error as read_cage_obj does for bad
-/// coordinates or a missing file.
+/// topology comes from read_cage_obj (other records are skipped unread). Throws
+/// dermis::Error as read_cage_obj does for bad coordinates, a file without `v` records or
+/// a missing or special file.
 std::vector<Vec3> read_cage_positions(const std::string& path);
 
 }  // namespace dermis

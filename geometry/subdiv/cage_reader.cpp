@@ -1,24 +1,12 @@
-// OBJ subdivision cages: tinyobjloader 2.0 reads `v`, `vt` and `f`; this file scans the
-// lines itself for what tinyobjloader gets wrong for cages (checked on 2.0rc10):
-//  - `t` tags land in mesh_t::tags cumulatively per shape and are lost entirely when they
-//    follow the last face group (`g tags` then `t ...` at the end of a file), and their
-//    integers go through atoi, so `t crease 2/1/0 a b 3` silently names vertex 0;
-//  - faces with fewer than 3 vertices are dropped with a warning, which would shift the
-//    face indices that `t hole` refers to;
-//  - a non-numeric or non-finite coordinate becomes 0 or NaN without an error;
-//  - face sizes are stored in an unsigned char (faces above 255 vertices wrap).
-// Tag meanings follow OpenSubdiv's regression/common/far_utils.h; `crease` takes a chain of
-// vertices as RenderMan does (edges v0-v1, v1-v2, ...; one sharpness or one per edge).
-#include <tiny_obj_loader.h>
-
-#include <cerrno>
+// OBJ subdivision cages: the records come from the shared strict reader (geometry/obj_file.h);
+// this file turns them into a Cage and applies the `t` tags. Tag meanings follow
+// OpenSubdiv's regression/common/far_utils.h; `crease` takes a chain of vertices as
+// RenderMan does (edges v0-v1, v1-v2, ...; one sharpness or one per edge).
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
+#include "geometry/obj_file.h"
 #include "geometry/subdiv/cage.h"
 #include "geometry/subdiv/cage_topology.h"
 #include "src/core/error.h"
@@ -27,94 +15,12 @@ namespace dermis {
 
 namespace {
 
-constexpr size_t kMaxErrors = 20;
-
-/// Errors of one file: its path, and "object 'name': " (empty for pose files).
+/// Errors of one file: its path, and "object 'name': ".
 struct FileErrors {
   std::string path, prefix;
   ErrorList list;
   void add(int line, const std::string& msg) { list.add(path, line > 0 ? std::to_string(line) : "", prefix + msg); }
-  size_t size() const { return list.size(); }
 };
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream ss(s);
-  for (std::string t; ss >> t;) out.push_back(t);
-  return out;
-}
-
-bool parse_float(const std::string& tok, double& v) {
-  char* end = nullptr;
-  errno = 0;
-  v = std::strtod(tok.c_str(), &end);
-  return end != tok.c_str() && *end == '\0';
-}
-
-bool parse_index(const std::string& tok, uint32_t& v) {
-  char* end = nullptr;
-  errno = 0;
-  long long x = std::strtoll(tok.c_str(), &end, 10);
-  if (end == tok.c_str() || *end != '\0' || errno != 0 || x < 0 || x > 0xfffffffell) return false;
-  v = uint32_t(x);
-  return true;
-}
-
-/// What the line scan collects: face lines, tags and coordinate errors.
-struct Scan {
-  std::vector<int> face_lines;
-  std::vector<std::pair<int, std::vector<std::string>>> tags;  ///< line, tokens after `t`
-  std::vector<Vec3> positions;
-};
-
-void check_coordinates(int ln, const std::vector<std::string>& tok, size_t count, FileErrors& errors, Vec3* out) {
-  if (tok.size() < count + 1) {
-    errors.add(ln, "'" + tok[0] + "' record has fewer than " + std::to_string(count) + " coordinates");
-    return;
-  }
-  for (size_t k = 0; k < count; ++k) {
-    double v;
-    if (!parse_float(tok[1 + k], v)) {
-      errors.add(ln, "coordinate \"" + tok[1 + k] + "\" is not a number");
-      return;
-    }
-    if (!std::isfinite(v) || std::abs(v) > std::numeric_limits<float>::max()) {
-      errors.add(ln, "coordinate \"" + tok[1 + k] + "\" is not finite");
-      return;
-    }
-    if (out) (*out)[int(k)] = float(v);
-  }
-}
-
-Scan scan_lines(const std::string& path, FileErrors& errors, bool faces_and_tags) {
-  Scan scan;
-  std::ifstream in(path);
-  std::string line;
-  for (int ln = 1; std::getline(in, line); ++ln) {
-    if (errors.size() >= kMaxErrors) break;
-    std::vector<std::string> tok = split(line);
-    if (tok.empty() || tok[0][0] == '#') continue;
-    if (tok[0] == "v") {
-      Vec3 p;
-      check_coordinates(ln, tok, 3, errors, &p);
-      scan.positions.push_back(p);
-    } else if (!faces_and_tags) {
-      continue;
-    } else if (tok[0] == "vt") {
-      check_coordinates(ln, tok, 2, errors, nullptr);
-    } else if (tok[0] == "f") {
-      scan.face_lines.push_back(ln);
-      size_t n = tok.size() - 1;
-      if (n < 3)
-        errors.add(ln, "face has " + std::to_string(n) + " vertices (need at least 3)");
-      else if (n > 255)
-        errors.add(ln, "face has " + std::to_string(n) + " vertices (at most 255 are supported)");
-    } else if (tok[0] == "t") {
-      scan.tags.emplace_back(ln, std::vector<std::string>(tok.begin() + 1, tok.end()));
-    }
-  }
-  return scan;
-}
 
 /// One `t` record: name, counts and the values.
 struct Tag {
@@ -125,10 +31,19 @@ struct Tag {
 };
 
 bool parse_tag(int ln, const std::vector<std::string>& tok, Tag& tag, FileErrors& errors) {
+  auto parse_index = [](const std::string& s, uint32_t& v) {
+    std::optional<uint32_t> x = parse_obj_uint(s);
+    if (x) v = *x;
+    return x.has_value();
+  };
   auto fail = [&](const std::string& msg) {
     errors.add(ln, msg);
     return false;
   };
+  if (!tok.empty() && (tok[0] == "vertexedit" || tok[0] == "edgeedit" || tok[0] == "faceedit"))
+    return fail("tag '" + tok[0] +
+                "': hierarchical edits are not supported: OpenSubdiv 3 has no hierarchical edits; bake the "
+                "edit into the cage");
   if (tok.size() < 2) return fail("tag needs a name and counts (t name nints/nfloats/nstrings ...)");
   tag.name = tok[0];
   uint32_t counts[3] = {0, 0, 0};
@@ -150,10 +65,9 @@ bool parse_tag(int ln, const std::vector<std::string>& tok, Tag& tag, FileErrors
     tag.ints.push_back(v);
   }
   for (uint32_t i = 0; i < counts[1]; ++i, ++at) {
-    double v;
-    if (!parse_float(tok[at], v) || std::isnan(v))
-      return fail("tag '" + tag.name + "': \"" + tok[at] + "\" is not a number");
-    tag.floats.push_back(v);
+    std::optional<double> v = parse_obj_number(tok[at]);
+    if (!v || std::isnan(*v)) return fail("tag '" + tag.name + "': \"" + tok[at] + "\" is not a number");
+    tag.floats.push_back(*v);
   }
   for (uint32_t i = 0; i < counts[2]; ++i, ++at) tag.strings.push_back(tok[at]);
   return true;
@@ -221,76 +135,26 @@ void apply_tag(int ln, const Tag& t, Cage& cage, FileErrors& errors) {
   }
 }
 
-std::string first_line(const std::string& s) { return s.substr(0, s.find('\n')); }
-
-/// Faces and UVs from tinyobjloader's shapes, in file order.
-void copy_faces(const tinyobj::ObjReader& reader, const Scan& scan, Cage& cage, FileErrors& errors) {
-  const auto& attrib = reader.GetAttrib();
-  size_t nt = attrib.texcoords.size() / 2;
-  bool any_uv = false, all_uv = true;
-  int first_without_uv = 0;
-  size_t face = 0;
-  for (const auto& shape : reader.GetShapes()) {
-    size_t offset = 0;
-    for (unsigned char n : shape.mesh.num_face_vertices) {
-      int line = face < scan.face_lines.size() ? scan.face_lines[face] : 0;
-      cage.face_vertex_counts.push_back(n);
-      for (unsigned k = 0; k < n; ++k) {
-        const tinyobj::index_t& i = shape.mesh.indices[offset + k];
-        // why: negative means "absent" in tinyobjloader; map it past the end so the range
-        // check in check_cage reports it at the face's line.
-        cage.face_vertex_indices.push_back(i.vertex_index < 0 ? kNoIndex : uint32_t(i.vertex_index));
-        if (i.texcoord_index >= 0) {
-          any_uv = true;
-          cage.uv_indices.push_back(uint32_t(i.texcoord_index));
-        } else if (all_uv) {
-          all_uv = false;
-          first_without_uv = line;
-        }
-      }
-      offset += n;
-      ++face;
-    }
-  }
-  if (face != scan.face_lines.size())
-    errors.add(0, "read " + std::to_string(face) + " faces but the file has " + std::to_string(scan.face_lines.size()) +
-                      " 'f' records");
-  if (any_uv && !all_uv) errors.add(first_without_uv, "face has no uv indices while other faces have them");
-  if (any_uv && all_uv) {
-    cage.uvs.resize(nt);
-    for (size_t i = 0; i < nt; ++i) cage.uvs[i] = {attrib.texcoords[2 * i], attrib.texcoords[2 * i + 1]};
-  } else {
-    cage.uv_indices.clear();
-  }
-}
-
 }  // namespace
 
 Cage read_cage_obj(const std::string& path, const std::string& name) {
-  if (!std::filesystem::is_regular_file(path)) throw Error(path, "", "object '" + name + "': cage file not found");
-  FileErrors errors{path, "object '" + name + "': ", {}};
-  Scan scan = scan_lines(path, errors, true);
-  errors.list.throw_if_any();  // face numbering below relies on every 'f' record being valid
-
-  tinyobj::ObjReaderConfig cfg;
-  cfg.triangulate = false;  // n-gons are subdivision faces, not polygons to split
-  cfg.vertex_color = false;
-  tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(path, cfg))
-    throw Error(path, "", errors.prefix + "cannot parse OBJ: " + first_line(reader.Error()));
-
+  const std::string prefix = "object '" + name + "': ";
+  ObjFile obj = read_obj_file(path, prefix);
   Cage cage;
   cage.name = name;
   cage.source = path;
-  cage.positions = std::move(scan.positions);
-  cage.face_lines = scan.face_lines;
-  if (reader.GetAttrib().vertices.size() / 3 != cage.positions.size())
-    errors.add(0, "read " + std::to_string(reader.GetAttrib().vertices.size() / 3) + " vertices but the file has " +
-                      std::to_string(cage.positions.size()) + " 'v' records");
-  copy_faces(reader, scan, cage, errors);
-  for (const auto& [ln, tok] : scan.tags) {
+  cage.positions = std::move(obj.positions);
+  cage.face_vertex_counts = std::move(obj.face_sizes);
+  cage.face_vertex_indices = std::move(obj.position_indices);
+  cage.face_lines = std::move(obj.face_lines);
+  if (!obj.uv_indices.empty()) {
+    cage.uvs = std::move(obj.uvs);
+    cage.uv_indices = std::move(obj.uv_indices);
+  }
+  FileErrors errors{path, prefix, {}};
+  for (const ObjTag& t : obj.tags) {
     Tag tag;
-    if (parse_tag(ln, tok, tag, errors)) apply_tag(ln, tag, cage, errors);
+    if (parse_tag(t.line, t.tokens, tag, errors)) apply_tag(t.line, tag, cage, errors);
   }
   errors.list.throw_if_any();
   check_cage(cage, std::nullopt, errors.list);
@@ -299,12 +163,7 @@ Cage read_cage_obj(const std::string& path, const std::string& name) {
 }
 
 std::vector<Vec3> read_cage_positions(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw Error(path, "", "mesh file not found");
-  FileErrors errors{path, "", {}};
-  Scan scan = scan_lines(path, errors, false);
-  errors.list.throw_if_any();
-  if (scan.positions.empty()) throw Error(path, "", "file has no 'v' records");
-  return std::move(scan.positions);
+  return std::move(read_obj_file(path, "", ObjRecords::positions_only).positions);
 }
 
 }  // namespace dermis

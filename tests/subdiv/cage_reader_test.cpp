@@ -117,26 +117,39 @@ void expect_entry(const ErrorEntry& e, const std::string& line, const std::strin
 
 TEST(CageReaderErrors, NameTheFileAndLine) {
   const std::string quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
-  expect_entry(error_for("nan.obj", "v 0 0 0\nv nan 1 0\nv 1 1 0\nf 1 2 3\n"), "2", "not finite");
-  expect_entry(error_for("garbage.obj", "v 0 0 0\nv 1 x 0\nv 1 1 0\nf 1 2 3\n"), "2", "not a number");
-  expect_entry(error_for("short.obj", quad + "f 1 2 3 4\nf 1 2\n"), "6", "2 vertices");
-  expect_entry(error_for("range.obj", quad + "f 1 2 3 9\n"), "5", "vertex 8");
-  expect_entry(error_for("uvpart.obj", quad + "vt 0 0\nf 1/1 2/1 3/1\nf 1 3 4\n"), "7", "no uv indices");
+  // Records: the shared OBJ reader's errors at line:column.
+  expect_entry(error_for("nan.obj", "v 0 0 0\nv nan 1 0\nv 1 1 0\nf 1 2 3\n"), "2:3", "not finite");
+  expect_entry(error_for("garbage.obj", "v 0 0 0\nv 1 x 0\nv 1 1 0\nf 1 2 3\n"), "2:5", "not a number");
+  expect_entry(error_for("short.obj", quad + "f 1 2 3 4\nf 1 2\n"), "6:1", "2 vertices");
+  expect_entry(error_for("range.obj", quad + "f 1 2 3 9\n"), "5:9", "references vertex 9");
+  expect_entry(error_for("overflow.obj", quad + "f 1 2 3 4294967297\n"), "5:9", "out of range");
+  expect_entry(error_for("uvpart.obj", quad + "vt 0 0\nf 1/1 2/1 3/1\nf 1 3 4\n"), "7:1", "no 'vt' indices");
+  // Tags: at their line.
   expect_entry(error_for("tagname.obj", quad + "f 1 2 3 4\nt sharpen 1/0/0 1\n"), "6", "unknown tag");
   expect_entry(error_for("tagcount.obj", quad + "f 1 2 3 4\nt crease 2/1/0 0 1\n"), "6", "announces 3 values");
   expect_entry(error_for("tagint.obj", quad + "f 1 2 3 4\nt crease 2/1/0 a 1 2\n"), "6", "\"a\" is not");
+  expect_entry(error_for("tagwrap.obj", quad + "f 1 2 3 4\nt corner 1/1/0 4294967296 2\n"), "6",
+               "\"4294967296\" is not a non-negative integer index");
   expect_entry(error_for("tagedge.obj", quad + "f 1 2 3 4\nt crease 2/1/0 0 2 4\n"), "6", "edge that does not exist");
   expect_entry(error_for("taghole.obj", quad + "f 1 2 3 4\nt hole 1/0/0 1\n"), "6", "hole names face 1");
   expect_entry(error_for("tagib.obj", quad + "f 1 2 3 4\nt interpolateboundary 1/0/0 7\n"), "6", "out of range");
-  expect_entry(error_for("nonmanifold.obj", quad + "v 1 0 1\nv 1 0 -1\nf 1 2 3 4\nf 2 1 5\nf 1 2 6\n"), "9",
-               "non-manifold");
-  expect_entry(error_for("pose.obj", "v 0 0 0\nv inf 0 0\n", true), "2", "not finite", false);
+  expect_entry(error_for("pose.obj", "v 0 0 0\nv inf 0 0\n", true), "2:3", "not finite", false);
   try {
     read_cage_obj("/nonexistent/dermis/cage.obj", "thing");
     ADD_FAILURE();
   } catch (const Error& e) {
     EXPECT_EQ(e.entries().at(0).file, "/nonexistent/dermis/cage.obj");
-    EXPECT_NE(std::string(e.what()).find("not found"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("object 'thing': OBJ file not found"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CageReaderErrors, HierarchicalEditsAreRefusedNamingOpenSubdiv3) {
+  // The tag forms of OpenSubdiv's hierarchical-edit regression shapes (catmark_square_hedit*).
+  const std::string quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+  for (const char* tag : {"t vertexedit 4/3/3 3 0 1 2 0 0 1 add P value\n",
+                          "t edgeedit 4/1/3 3 0 1 0 10 set P sharpness\n", "t faceedit 4/0/1 3 0 1 1 hole\n"}) {
+    SCOPED_TRACE(tag);
+    expect_entry(error_for("hedit.obj", quad + tag), "6", "OpenSubdiv 3 has no hierarchical edits");
   }
 }
 
