@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <unordered_map>
 
 namespace dermis {
 
@@ -20,11 +21,10 @@ std::string face_name(size_t f) { return "face " + std::to_string(f); }
 
 int face_line(const Cage& cage, size_t f) { return f < cage.face_lines.size() ? cage.face_lines[f] : 0; }
 
-/// One directed use of an edge by a face, for sorting.
+/// One use of a vertex pair by a face, for sorting.
 struct EdgeUse {
   uint64_t key;
   uint32_t face;
-  bool forward;  ///< the face goes from the smaller vertex to the larger
 };
 
 std::vector<EdgeUse> edge_uses(const Cage& cage) {
@@ -35,11 +35,11 @@ std::vector<EdgeUse> edge_uses(const Cage& cage) {
     uint32_t n = cage.face_vertex_counts[f];
     for (uint32_t k = 0; k < n; ++k) {
       uint32_t a = cage.face_vertex_indices[offset + k], b = cage.face_vertex_indices[offset + (k + 1) % n];
-      uses.push_back({edge_key(a, b), uint32_t(f), a < b});
+      uses.push_back({edge_key(a, b), uint32_t(f)});
     }
     offset += n;
   }
-  // why: stable order (key, face) makes the edge numbering and error order deterministic.
+  // why: sorted by (key, face) for the binary search of check_tags and a stable error order.
   std::sort(uses.begin(), uses.end(),
             [](const EdgeUse& x, const EdgeUse& y) { return x.key != y.key ? x.key < y.key : x.face < y.face; });
   return uses;
@@ -85,14 +85,6 @@ bool check_faces(const Cage& cage, std::optional<SubdivScheme> scheme, ErrorList
         ok = false;
         break;
       }
-      for (uint32_t j = 0; j < k; ++j)
-        if (idx[j] == idx[k]) {
-          add_cage_error(errors, cage, face_line(cage, f),
-                         face_name(f) + " uses vertex " + std::to_string(idx[k]) + " twice (degenerate face)");
-          ok = false;
-          k = n;  // one message per face
-          break;
-        }
     }
   }
   return ok;
@@ -132,29 +124,6 @@ bool check_values(const Cage& cage, ErrorList& errors) {
   return ok;
 }
 
-void check_manifold(const Cage& cage, const std::vector<EdgeUse>& uses, ErrorList& errors) {
-  for (size_t i = 0; i < uses.size() && errors.size() < kMaxErrors;) {
-    size_t j = i;
-    while (j < uses.size() && uses[j].key == uses[i].key) ++j;
-    uint32_t a = uint32_t(uses[i].key >> 32), b = uint32_t(uses[i].key);
-    std::string edge = "edge (" + std::to_string(a) + ", " + std::to_string(b) + ")";
-    if (j - i > 2) {
-      std::string faces;
-      for (size_t k = i; k < j && k < i + 4; ++k) faces += (k > i ? ", " : "") + std::to_string(uses[k].face);
-      if (j - i > 4) faces += ", ...";
-      add_cage_error(errors, cage, face_line(cage, uses[i + 2].face),
-                     edge + " is shared by " + std::to_string(j - i) + " faces (" + faces +
-                         "): non-manifold edges are not supported");
-    } else if (j - i == 2 && uses[i].forward == uses[i + 1].forward) {
-      add_cage_error(errors, cage, face_line(cage, uses[i + 1].face),
-                     "faces " + std::to_string(uses[i].face) + " and " + std::to_string(uses[i + 1].face) +
-                         " both run " + edge +
-                         " in the same direction: inconsistent orientation (flip one face's winding)");
-    }
-    i = j;
-  }
-}
-
 bool valid_sharpness(float s) { return s >= 0; }  // false for NaN too
 
 void check_tags(const Cage& cage, const std::vector<EdgeUse>& uses, ErrorList& errors) {
@@ -168,7 +137,7 @@ void check_tags(const Cage& cage, const std::vector<EdgeUse>& uses, ErrorList& e
     }
     uint64_t key = edge_key(c.v0, c.v1);
     auto it = std::lower_bound(uses.begin(), uses.end(), key, [](const EdgeUse& u, uint64_t k) { return u.key < k; });
-    if (c.v0 == c.v1 || it == uses.end() || it->key != key)
+    if (it == uses.end() || it->key != key)
       add_cage_error(errors, cage, c.line, what + " names an edge that does not exist in the cage");
     if (!valid_sharpness(c.sharpness))
       add_cage_error(errors, cage, c.line, what + " has sharpness " + format_number(c.sharpness) + " (need >= 0)");
@@ -207,39 +176,71 @@ void check_cage(const Cage& cage, std::optional<SubdivScheme> scheme, ErrorList&
   bool values_ok = check_values(cage, errors);
   (void)values_ok;
   if (!faces_ok) return;  // edges cannot be built from broken faces
-  std::vector<EdgeUse> uses = edge_uses(cage);
-  check_manifold(cage, uses, errors);
-  check_tags(cage, uses, errors);
+  check_tags(cage, edge_uses(cage), errors);
+}
+
+std::vector<uint8_t> faces_without_surface(const Cage& cage) {
+  std::vector<uint8_t> skip(cage.face_count(), 0);
+  for (const Hole& h : cage.holes)
+    if (h.face < skip.size()) skip[h.face] = 1;
+  size_t offset = 0;
+  for (size_t f = 0; f < cage.face_count(); offset += cage.face_vertex_counts[f], ++f) {
+    const uint32_t* v = cage.face_vertex_indices.data() + offset;
+    const uint32_t n = cage.face_vertex_counts[f];
+    uint32_t second = kNoIndex;
+    bool third = false;
+    for (uint32_t k = 1; k < n && !third; ++k) {
+      if (v[k] == v[0] || v[k] == second) continue;
+      if (second == kNoIndex)
+        second = v[k];
+      else
+        third = true;
+    }
+    if (!third) skip[f] = 1;
+  }
+  return skip;
 }
 
 CageEdges build_cage_edges(const Cage& cage) {
   CageEdges edges;
   edges.face_offset.resize(cage.face_count());
-  size_t offset = 0;
+  size_t total = 0;
   for (size_t f = 0; f < cage.face_count(); ++f) {
-    edges.face_offset[f] = uint32_t(offset);
-    offset += cage.face_vertex_counts[f];
+    edges.face_offset[f] = uint32_t(total);
+    total += cage.face_vertex_counts[f];
   }
-  std::vector<EdgeUse> uses = edge_uses(cage);
-  edges.face_edge.assign(offset, kNoIndex);
-  for (size_t i = 0; i < uses.size();) {
-    size_t j = i;
-    uint32_t id = uint32_t(edges.v0.size());
-    edges.v0.push_back(uint32_t(uses[i].key >> 32));
-    edges.v1.push_back(uint32_t(uses[i].key));
-    for (; j < uses.size() && uses[j].key == uses[i].key; ++j) {
-      // Find which corner of the face this use starts at.
-      uint32_t f = uses[j].face, n = cage.face_vertex_counts[f], base = edges.face_offset[f];
-      for (uint32_t k = 0; k < n; ++k) {
-        uint32_t a = cage.face_vertex_indices[base + k], b = cage.face_vertex_indices[base + (k + 1) % n];
-        if (edge_key(a, b) == uses[i].key && edges.face_edge[base + k] == kNoIndex) {
-          edges.face_edge[base + k] = id;
-          break;
-        }
+  edges.face_edge.assign(total, kNoIndex);
+  std::unordered_map<uint64_t, uint32_t> first_edge;  // vertex pair -> its first edge
+  first_edge.reserve(total);
+  std::vector<uint32_t> last_face;  // per edge: the last face that used it
+  auto new_edge = [&](uint32_t a, uint32_t b) {
+    edges.v0.push_back(std::min(a, b));
+    edges.v1.push_back(std::max(a, b));
+    edges.face_count.push_back(0);
+    last_face.push_back(kNoIndex);
+    return uint32_t(edges.v0.size() - 1);
+  };
+  // Edges as OpenSubdiv's Vtr::Level::completeTopologyFromFaceVertices makes them, in the
+  // same order: faces in order, corners in order; a degenerate edge (a == b) is always
+  // new; a pair already used by this same face gets a new instance; otherwise the pair's
+  // first edge is shared, whatever the orientation or the number of faces.
+  for (uint32_t f = 0; f < cage.face_count(); ++f) {
+    const uint32_t n = cage.face_vertex_counts[f], base = edges.face_offset[f];
+    for (uint32_t k = 0; k < n; ++k) {
+      uint32_t a = cage.face_vertex_indices[base + k], b = cage.face_vertex_indices[base + (k + 1) % n];
+      uint32_t e = kNoIndex;
+      if (a != b) {
+        auto [it, inserted] = first_edge.try_emplace(edge_key(a, b), kNoIndex);
+        if (inserted) it->second = new_edge(a, b);
+        e = it->second;
+        if (last_face[e] == f) e = new_edge(a, b);
+      } else {
+        e = new_edge(a, b);
       }
+      last_face[e] = f;
+      edges.face_count[e] = uint8_t(std::min(255, edges.face_count[e] + 1));
+      edges.face_edge[base + k] = e;
     }
-    edges.face_count.push_back(uint8_t(std::min<size_t>(j - i, 255)));
-    i = j;
   }
   return edges;
 }

@@ -51,11 +51,10 @@ DicingPlan finish_plan(const Cage& cage, const CageEdges& edges, PatchLayout lay
           uint32_t& r = rate[edges.face_edge[edges.face_offset[f] + k]];
           r += r & 1u;
         }
-  std::vector<uint8_t> hole(cage.face_count(), 0);
-  for (const Hole& h : cage.holes) hole[h.face] = 1;
+  std::vector<uint8_t> skip = faces_without_surface(cage);
   DicingPlan plan;
   for (uint32_t f = 0; f < cage.face_count(); ++f)
-    if (!hole[f]) plan.triangles += face_triangles(cage, edges, layout, rate, f);
+    if (!skip[f]) plan.triangles += face_triangles(cage, edges, layout, rate, f);
   if (!rate.empty()) {
     plan.min_rate = *std::min_element(rate.begin(), rate.end());
     plan.max_rate = *std::max_element(rate.begin(), rate.end());
@@ -70,11 +69,13 @@ struct Corner {
 
 class Dicer {
  public:
-  Dicer(const Cage& cage, const CageEdges& edges, PatchLayout layout, const DicingPlan& plan)
+  Dicer(const Cage& cage, const CageEdges& edges, PatchLayout layout, const DicingPlan& plan,
+        const std::vector<uint8_t>& corner_vertex)
       : cage_(cage),
         edges_(edges),
         layout_(layout),
         rate_(plan.edge_rate),
+        corner_vertex_(corner_vertex),
         cage_vertex_(cage.positions.size(), kNoIndex),
         edge_first_(edges.edge_count(), kNoIndex) {
     // why: reserving from the estimate avoids regrowing arrays of tens of millions.
@@ -109,6 +110,10 @@ class Dicer {
   }
   /// Point j (0..rate) of edge e counted from cage vertex `from`.
   uint32_t edge_point(uint32_t e, uint32_t from, uint32_t j) {
+    // why: a degenerate edge (a face repeating a vertex) is infinitely sharp; when its
+    // vertex is an infinitely sharp corner too, every refinement of the edge stays at the
+    // vertex, so the edge's whole limit is that one point.
+    if (edges_.v0[e] == edges_.v1[e] && corner_vertex_[edges_.v0[e]]) return cage_vertex(edges_.v0[e]);
     uint32_t r = rate_[e];
     if (from != edges_.v0[e]) j = r - j;
     if (j == 0) return cage_vertex(edges_.v0[e]);
@@ -126,6 +131,9 @@ class Dicer {
     return {vertex, id};
   }
   void tri(Corner a, Corner b, Corner c) {
+    // why: next to a collapsed (degenerate) edge the stitching meets the same vertex twice;
+    // such a triangle has no area.
+    if (a.vertex == b.vertex || b.vertex == c.vertex || a.vertex == c.vertex) return;
     out.indices.insert(out.indices.end(), {a.vertex, b.vertex, c.vertex});
     out.corner_sites.insert(out.corner_sites.end(), {a.site, b.site, c.site});
   }
@@ -268,6 +276,7 @@ class Dicer {
   const CageEdges& edges_;
   PatchLayout layout_;
   const std::vector<uint32_t>& rate_;
+  const std::vector<uint8_t>& corner_vertex_;
   std::vector<uint32_t> cage_vertex_;
   std::vector<uint32_t> edge_first_;
 };
@@ -301,10 +310,12 @@ std::vector<uint32_t> ptex_offsets(const Cage& cage, PatchLayout layout) {
 }
 
 DicedMesh dice(const Cage& cage, const CageEdges& edges, PatchLayout layout, const DicingPlan& plan,
-               const std::vector<uint8_t>& skip_face) {
+               const std::vector<uint8_t>& skip_face, const std::vector<uint8_t>& corner_vertex) {
   DERMIS_CHECK(skip_face.size() == cage.face_count());
+  const std::vector<uint8_t> none(corner_vertex.empty() ? cage.positions.size() : 0, 0);
+  DERMIS_CHECK(corner_vertex.empty() || corner_vertex.size() == cage.positions.size());
   std::vector<uint32_t> ptex = ptex_offsets(cage, layout);
-  Dicer dicer(cage, edges, layout, plan);
+  Dicer dicer(cage, edges, layout, plan, corner_vertex.empty() ? none : corner_vertex);
   for (uint32_t f = 0; f < cage.face_count(); ++f)
     if (!skip_face[f]) dicer.face(f, ptex[f]);
   return std::move(dicer.out);

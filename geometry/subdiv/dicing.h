@@ -3,8 +3,11 @@
 /// their ptex parameter domains, before any limit evaluation.
 ///
 /// Crack-free by construction: every cage edge has ONE segment count (its rate), and the
-/// vertices along it are created once and shared by both faces, so neighbouring faces
-/// with different rates meet at the same vertices (no T-junctions). Each face fills its
+/// vertices along it are created once and shared by all its faces (two on a manifold edge,
+/// any number on a non-manifold one, where OpenSubdiv makes the edge an infinitely sharp
+/// crease that every face meets), so neighbouring faces with different rates meet at the
+/// same vertices (no T-junctions). An edge OpenSubdiv splits into instances (see
+/// CageEdges) is diced once per instance: each face gets its own boundary there. Each face fills its
 /// interior with a grid at the largest rate of its edges and stitches the grid to its
 /// edges' points, as tessellation shaders stitch a patch's inner ring to its outer
 /// edges (Moreton, "Watertight Tessellation using Forward Differencing", HWWS 2001;
@@ -55,8 +58,12 @@ struct DicedMesh {
   std::vector<uint32_t> corner_sites;   ///< 3 per triangle
 };
 
-/// Dice every face whose skip flag is 0 (skip: holes, faces OpenSubdiv made no patch for).
+/// Dice every face whose skip flag is 0 (skip: holes, faces without area, faces OpenSubdiv
+/// made no patch for). Triangles that would repeat a vertex are left out. `corner_vertex`
+/// (empty, or one flag per cage vertex) marks infinitely sharp corners: a degenerate edge
+/// (a face repeating such a vertex) collapses to that vertex's one point instead of being
+/// cut into segments, so the faces around a pole fan from one vertex.
 DicedMesh dice(const Cage& cage, const CageEdges& edges, PatchLayout layout, const DicingPlan& plan,
-               const std::vector<uint8_t>& skip_face);
+               const std::vector<uint8_t>& skip_face, const std::vector<uint8_t>& corner_vertex = {});
 
 }  // namespace dermis

@@ -131,6 +131,14 @@ constexpr int kMaxIsolation = 10;
 
 float osd_sharpness(float s) { return std::min(s, Sdc::Crease::SHARPNESS_INFINITE); }
 
+/// Whether the derivatives span no reliable tangent plane: one is a thousand times
+/// shorter than the other (zero up to rounding, next to a collapsed edge), they are
+/// parallel within a milliradian, or not finite.
+bool degenerate(Vec3 du, Vec3 dv, Vec3 n) {
+  float lu = length_squared(du), lv = length_squared(dv);
+  return !(lu > 1e-6f * lv) || !(lv > 1e-6f * lu) || !(length_squared(n) > 1e-6f * lu * lv);
+}
+
 int isolation_for(const Cage& cage) {
   float semi = 0;
   for (const Crease& c : cage.creases)
@@ -140,12 +148,38 @@ int isolation_for(const Cage& cage) {
   return std::clamp(int(std::ceil(semi)), kSmoothIsolation, kMaxIsolation);
 }
 
+/// The isolation depth the base level's sharp corners need: an infinitely sharp vertex
+/// with an incident edge that is not infinitely sharp (a corner tag inside a smooth
+/// region, a non-manifold vertex OpenSubdiv sharpened) is a cone point, which OpenSubdiv
+/// calls an irregular inf-sharp corner and keeps isolating down to the primary level; the
+/// end-cap patch left around it there fits the cone poorly. Measured against
+/// Far::PrimvarRefiner::Limit on an 6x4 torus with one such corner: limit points one level
+/// below the isolation are off by 1.7e-2, 1.1e-2 and 7.3e-3 with 3, 4 and 5 levels (the
+/// error halves per level); up to the isolation level they are exact. A corner between
+/// sharp edges only is a regular patch corner and needs nothing.
+/// why 10, or 6 with non-manifold edges: each level also refines the faces along every
+/// non-manifold edge over the edge's whole length (selected at every level, unlike smooth
+/// features): catmark_nonman_edges takes 1.3 MB at 3 levels, 5.1 MB at 6 and 69 MB at 10,
+/// while a cube with one corner takes 140, 154 and 173 kB.
+int corner_isolation(const Far::TopologyLevel& base) {
+  bool corner = false, non_manifold_edge = false;
+  for (int v = 0; v < base.GetNumVertices() && !corner; ++v) {
+    if (!base.IsVertexInfSharp(v)) continue;
+    for (int e : base.GetVertexEdges(v))
+      if (!base.IsEdgeInfSharp(e)) corner = true;
+  }
+  if (!corner) return 0;
+  for (int e = 0; e < base.GetNumEdges() && !non_manifold_edge; ++e) non_manifold_edge = base.IsEdgeNonManifold(e);
+  return non_manifold_edge ? 6 : kMaxIsolation;
+}
+
 }  // namespace
 
 struct LimitSurface::Impl {
   std::string name, source;
   size_t cage_vertices = 0;
   int isolation = 0;
+  bool triangles = false;  // Loop: triangular patches
   std::unique_ptr<Far::TopologyRefiner> refiner;
   std::unique_ptr<const Far::PatchTable> patches;
   std::unique_ptr<Far::PatchMap> map;
@@ -196,6 +230,7 @@ LimitSurface::LimitSurface(const Cage& cage, const LimitOptions& options) : impl
   m.source = cage.source;
   m.cage_vertices = cage.positions.size();
   m.isolation = isolation_for(cage);
+  m.triangles = options.scheme == SubdivScheme::loop;
   const bool has_uv = !cage.uv_indices.empty();
 
   // Topology descriptor over the cage's arrays (Far::Index is int).
@@ -240,6 +275,7 @@ LimitSurface::LimitSurface(const Cage& cage, const LimitOptions& options) : impl
   if (!m.refiner || !capture.text.empty())
     m.fail("OpenSubdiv rejected the cage: " + (capture.text.empty() ? std::string("no reason given") : capture.text));
 
+  m.isolation = std::max(m.isolation, corner_isolation(m.refiner->GetLevel(0)));
   Far::PatchTableFactory::Options po(unsigned(m.isolation));
   po.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
   po.useInfSharpPatch = true;  // why: exact patches along sharp creases without isolating them
@@ -314,14 +350,26 @@ void LimitSurface::evaluate(const std::vector<Vec3>& cage_positions, std::vector
     Vec3 du, dv;
     eval(b, b.u, b.v, p[i], du, dv);
     Vec3 nn = cross(du, dv);
-    float scale = length_squared(du) * length_squared(dv);
-    // why: at a degenerate point (a collapsed cage edge, a pole) the derivatives vanish
-    // or align; take the normal a hair inside the patch instead (1e-3 of the face).
-    if (!(length_squared(nn) > 1e-12f * scale) || !(scale > 0)) {
-      Vec3 pp;
-      eval(b, b.u + (0.5f - b.u) * 1e-3f, b.v + (0.5f - b.v) * 1e-3f, pp, du, dv);
-      nn = cross(du, dv);
+    // why: at a degenerate point (a collapsed cage edge, a pole, a cone point) one
+    // derivative vanishes, up to rounding noise whose cross product with the other is no
+    // normal at all; take the normal a little inside the sub-patch instead, stepping from
+    // 1% of the way to its centre (noise grows with the patch's depth, so the step is
+    // relative to the sub-patch, not the face).
+    if (degenerate(du, dv, nn)) {
+      Far::PatchParam param = m.patches->GetPatchParam(b.handle);
+      float cu = m.triangles ? 1.0f / 3 : 0.5f, cv = cu;
+      if (m.triangles)
+        param.UnnormalizeTriangle(cu, cv);
+      else
+        param.Unnormalize(cu, cv);
+      for (float step = 1e-2f; degenerate(du, dv, nn) && step <= 0.64f; step *= 4) {
+        Vec3 pp;
+        eval(b, b.u + (cu - b.u) * step, b.v + (cv - b.v) * step, pp, du, dv);
+        nn = cross(du, dv);
+      }
     }
+    // why: only a face of zero area has no tangent plane anywhere; any unit vector will do.
+    if (!(length_squared(nn) > 0) || !is_finite(nn)) nn = Vec3(0, 0, 1);
     n[i] = normalize(nn);
   }
 }
@@ -342,6 +390,23 @@ void LimitSurface::evaluate_uvs(std::vector<Vec2>& uv) const {
     for (int k = 0; k < idx.size(); ++k) t = t + Vec2{values[size_t(idx[k])].u, values[size_t(idx[k])].v} * w[k];
     uv[i] = t;
   }
+}
+
+std::vector<uint8_t> LimitSurface::corner_vertices() const {
+  const Far::TopologyLevel& base = impl_->refiner->GetLevel(0);
+  std::vector<uint8_t> corner(size_t(base.GetNumVertices()), 0);
+  for (int v = 0; v < base.GetNumVertices(); ++v)
+    corner[size_t(v)] = Sdc::Crease::IsInfinite(base.GetVertexSharpness(v)) ? 1 : 0;
+  return corner;
+}
+
+std::vector<uint32_t> LimitSurface::base_face_edges() const {
+  const Far::TopologyLevel& base = impl_->refiner->GetLevel(0);
+  std::vector<uint32_t> out;
+  out.reserve(size_t(base.GetNumFaceVertices()));
+  for (int f = 0; f < base.GetNumFaces(); ++f)
+    for (int e : base.GetFaceEdges(f)) out.push_back(uint32_t(e));
+  return out;
 }
 
 int LimitSurface::isolation_level() const { return impl_->isolation; }

@@ -48,6 +48,13 @@ class LimitSurface {
   /// Face-varying limit UVs at every bound site (empty if the cage has none).
   void evaluate_uvs(std::vector<Vec2>& uv) const;
 
+  /// Per cage vertex, 1 if OpenSubdiv made it an infinitely sharp corner (tagged, pinned by
+  /// the boundary rule, or sharpened for being non-manifold): its limit is its position.
+  std::vector<uint8_t> corner_vertices() const;
+  /// OpenSubdiv's base-level edge of each face-vertex (corner k to k+1), as the cage's
+  /// face-vertex order lists them; for checking CageEdges against it.
+  std::vector<uint32_t> base_face_edges() const;
+
   int isolation_level() const;
   /// Control points per pose: cage vertices + refined + patch-local points.
   size_t control_points() const;

@@ -69,11 +69,10 @@ void check_or_throw(const Cage& cage, SubdivScheme scheme) {
 }
 
 uint64_t none_triangles(const Cage& cage) {
-  std::vector<uint8_t> hole(cage.face_count(), 0);
-  for (const Hole& h : cage.holes) hole[h.face] = 1;
+  std::vector<uint8_t> skip = faces_without_surface(cage);
   uint64_t t = 0;
   for (size_t f = 0; f < cage.face_count(); ++f)
-    if (!hole[f]) t += cage.face_vertex_counts[f] - 2;
+    if (!skip[f]) t += cage.face_vertex_counts[f] - 2;
   return t;
 }
 
@@ -124,8 +123,7 @@ struct Tessellator::Impl {
 };
 
 void Tessellator::Impl::build_none(const Cage& cage) {
-  std::vector<uint8_t> hole(cage.face_count(), 0);
-  for (const Hole& h : cage.holes) hole[h.face] = 1;
+  std::vector<uint8_t> skip = faces_without_surface(cage);
   std::vector<uint32_t> out_of(cage.positions.size(), kNoIndex);
   auto vertex = [&](uint32_t cv) {
     if (out_of[cv] == kNoIndex) {
@@ -137,30 +135,33 @@ void Tessellator::Impl::build_none(const Cage& cage) {
   const bool uv = !cage.uv_indices.empty();
   size_t offset = 0;
   for (size_t f = 0; f < cage.face_count(); offset += cage.face_vertex_counts[f], ++f) {
-    if (hole[f]) continue;
-    // Fan from corner 0: the cage is used as is, so its faces should be convex.
-    for (uint32_t k = 1; k + 1 < cage.face_vertex_counts[f]; ++k)
+    if (skip[f]) continue;
+    // Fan from corner 0: the cage is used as is, so its faces should be convex. A fan
+    // triangle that repeats a vertex has no area and is left out.
+    const uint32_t* v = cage.face_vertex_indices.data() + offset;
+    for (uint32_t k = 1; k + 1 < cage.face_vertex_counts[f]; ++k) {
+      if (v[0] == v[k] || v[k] == v[k + 1] || v[0] == v[k + 1]) continue;
       for (uint32_t c : {0u, k, k + 1}) {
         indices.push_back(vertex(cage.face_vertex_indices[offset + c]));
         if (uv) corner_uvs.push_back(cage.uvs[cage.uv_indices[offset + c]]);
       }
+    }
   }
 }
 
 void Tessellator::Impl::build_limit(const Cage& cage, const Resolved& r, const CageEdges& edges,
                                     const DicingPlan& plan) {
   limit = std::make_unique<LimitSurface>(cage, r.limit);
-  // Faces to leave out: holes, and faces OpenSubdiv made no patch for (open boundaries
-  // with boundary interpolation `none`).
+  // Faces to leave out: holes, faces without area (fewer than 3 distinct vertices), and
+  // faces OpenSubdiv made no patch for (open boundaries with boundary interpolation `none`).
   std::vector<uint32_t> ptex = ptex_offsets(cage, r.layout);
-  std::vector<uint8_t> skip(cage.face_count(), 0);
-  for (const Hole& h : cage.holes) skip[h.face] = 1;
+  std::vector<uint8_t> skip = faces_without_surface(cage);
   for (uint32_t f = 0; f < cage.face_count(); ++f) {
     DERMIS_CHECK(limit->first_ptex(f) == ptex[f]);  // our ptex numbering is OpenSubdiv's
     for (uint32_t p = ptex[f]; p < ptex[f + 1] && !skip[f]; ++p)
       if (!limit->has_patch(p, 0.5f, 0.25f)) skip[f] = 1;
   }
-  DicedMesh diced = dice(cage, edges, r.layout, plan, skip);
+  DicedMesh diced = dice(cage, edges, r.layout, plan, skip, limit->corner_vertices());
   limit->bind(diced.sites);
   std::vector<Vec2> site_uv;
   limit->evaluate_uvs(site_uv);

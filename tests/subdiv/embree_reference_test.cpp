@@ -5,6 +5,7 @@
 #include <embree3/rtcore.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -121,7 +122,13 @@ struct Deviation {
   int compared = 0, one_sided = 0;
 };
 
-Deviation compare(const Cage& cage, const SubdivSettings& s, const EmbreeSubdiv& ref, const Rays& rays) {
+/// How two hits of one ray are compared: by their distance along the ray, or by the
+/// separation of the surfaces along our normal there (|dt| |cos|: at a grazing hit on a
+/// thin spike a tiny separation moves the hit far along the ray).
+enum class Measure { along_ray, along_normal };
+
+Deviation compare(const Cage& cage, const SubdivSettings& s, const EmbreeSubdiv& ref, const Rays& rays,
+                  Measure measure = Measure::along_ray) {
   Accel ours;
   ours.add(Tessellator(cage, s).evaluate());
   ours.commit();
@@ -134,6 +141,10 @@ Deviation compare(const Cage& cage, const SubdivSettings& s, const EmbreeSubdiv&
       continue;
     }
     double e = std::abs(double(h->t) - t);
+    if (measure == Measure::along_normal) {
+      Ray r{rays.o[i], rays.d[i]};
+      e *= std::abs(dot(ours.surface(*h, r).ng, rays.d[i]));
+    }
     d.max = std::max(d.max, e);
     d.mean += e;
     ++d.compared;
@@ -142,18 +153,21 @@ Deviation compare(const Cage& cage, const SubdivSettings& s, const EmbreeSubdiv&
   return d;
 }
 
-/// Levels 1..5: the deviation from Embree falls with the level and ends below the bounds.
+/// Levels 1..5: the deviation from Embree (on `reference`, or the cage itself) falls with
+/// the level and ends below the bounds.
 Deviation expect_converges(const Cage& cage, BoundaryInterpolation boundary, const Rays& rays, double max_bound,
-                           double mean_bound, int max_one_sided) {
-  EmbreeSubdiv ref(cage, boundary);
+                           double mean_bound, int max_one_sided, const Cage* reference = nullptr,
+                           Measure measure = Measure::along_ray) {
+  EmbreeSubdiv ref(reference ? *reference : cage, boundary);
   SubdivSettings s;
   s.boundary = boundary;
   Deviation prev;
   for (int level = 1; level <= 5; ++level) {
     s.level = level;
-    Deviation d = compare(cage, s, ref, rays);
-    std::printf("%-14s level %d: max %.2e mean %.2e over %d rays (%d hit one surface only)\n", cage.name.c_str(), level,
-                d.max, d.mean, d.compared, d.one_sided);
+    Deviation d = compare(cage, s, ref, rays, measure);
+    std::printf("%-14s level %d: max %.2e mean %.2e %s over %d rays (%d hit one surface only)\n", cage.name.c_str(),
+                level, d.max, d.mean, measure == Measure::along_ray ? "along rays" : "along normals", d.compared,
+                d.one_sided);
     EXPECT_GT(d.compared, int(rays.o.size()) / 2);
     EXPECT_LE(d.one_sided, max_one_sided);
     if (level > 1) {
@@ -208,6 +222,51 @@ TEST(EmbreeReference, NgonsWithBoundaries) {
   std::printf("edge-only against Embree's pinned corners: max %.2e (%d one-sided)\n", wrong.max, wrong.one_sided);
   EXPECT_GT(wrong.max, 10 * matched.max);
   EXPECT_GT(wrong.one_sided, 10);
+}
+
+// ---- non-manifold cages against their manifold equivalents ---------------------------
+// OpenSubdiv makes a non-manifold edge an infinitely sharp crease and a non-manifold
+// vertex an infinitely sharp corner (Far::TopologyRefinerFactory's component tagging);
+// the rules are local, so the manifold part of such a cage is the same surface as that
+// part alone with those creases and corners, which Embree can evaluate. Those corners are
+// spikes where radial rays graze the surface: the surfaces are compared along the normal.
+
+float kInf = std::numeric_limits<float>::infinity();
+
+TEST(EmbreeReference, FinCubeIsTheCubeWithItsFinEdgeCreased) {
+  Cage fin = test::corpus_cage("fin_cube");  // fin on edge (4,5): its last face
+  Cage cube = fin;
+  cube.face_vertex_counts.pop_back();
+  cube.face_vertex_indices.resize(cube.face_vertex_indices.size() - 4);
+  cube.positions.resize(8);
+  cube.creases = {{4, 5, kInf, 0}};
+  cube.corners = {{4, kInf, 0}, {5, kInf, 0}};
+  // Rays from inside see only the cube (the fin is outside it).
+  expect_converges(fin, BoundaryInterpolation::edge_and_corner, radial_rays(3000, {0.01f, 0.02f, 0.03f}), 5e-3, 5e-4, 0,
+                   &cube);
+}
+
+TEST(EmbreeReference, FlippedFaceIsTheConsistentCubeWithThatFaceCreased) {
+  Cage flipped = test::corpus_cage("flipped_cube");  // face 0 (vertices 4 5 6 7) reversed
+  Cage cube = flipped;
+  std::reverse(cube.face_vertex_indices.begin(), cube.face_vertex_indices.begin() + 4);
+  for (uint32_t k = 0; k < 4; ++k) {
+    cube.creases.push_back({4 + k, 4 + (k + 1) % 4, kInf, 0});
+    cube.corners.push_back({4 + k, kInf, 0});
+  }
+  expect_converges(flipped, BoundaryInterpolation::edge_and_corner, radial_rays(3000, {0.01f, 0.02f, 0.03f}), 5e-3,
+                   5e-4, 0, &cube, Measure::along_normal);
+}
+
+TEST(EmbreeReference, TouchingCubesAreEachACubeWithACorner) {
+  Cage both = test::corpus_cage("touching_cubes");  // cube A: vertices 0..7, faces 0..5; shared vertex 6
+  Cage a = both;
+  a.positions.resize(8);
+  a.face_vertex_counts.resize(6);
+  a.face_vertex_indices.resize(24);
+  a.corners = {{6, kInf, 0}};
+  expect_converges(both, BoundaryInterpolation::edge_and_corner, radial_rays(3000, {0.01f, 0.02f, 0.03f}), 5e-3, 5e-4,
+                   0, &a, Measure::along_normal);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // never crashes (the ASan build runs these too).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -86,28 +87,24 @@ TEST(BadCages, NonFinitePositions) {
   }
 }
 
-TEST(BadCages, NonManifoldEdge) {
-  // A fin: a third quad on the cube's edge (4,5).
-  Cage c = test::cube_cage();
-  c.uvs.clear();
-  c.uv_indices.clear();
-  c.positions.push_back({-1, -2, 2});
-  c.positions.push_back({1, -2, 2});
-  c.face_vertex_counts.push_back(4);
-  c.face_vertex_indices.insert(c.face_vertex_indices.end(), {4, 5, 9, 8});
-  expect_error(c, level(1), {"edge (4, 5)", "3 faces", "non-manifold"});
-}
-
-TEST(BadCages, InconsistentOrientation) {
-  Cage c = test::cube_cage();
-  std::reverse(c.face_vertex_indices.begin() + 4, c.face_vertex_indices.begin() + 8);  // flip the top face
-  expect_error(c, level(1), {"same direction", "orientation"});
-}
-
-TEST(BadCages, RepeatedVertexInAFace) {
-  Cage c = test::cube_cage();
-  c.face_vertex_indices[2] = c.face_vertex_indices[0];
-  expect_error(c, level(1), {"face 0", "twice"});
+TEST(BadCages, NonManifoldEdgesRepeatedVerticesAndFlippedFacesAreNotErrors) {
+  // OpenSubdiv's Far::TopologyRefiner accepts all three (it tags them non-manifold and
+  // makes them infinitely sharp); see nonmanifold_test.cpp for what they render as.
+  Cage fin = test::cube_cage();  // a third quad on the cube's edge (4,5)
+  fin.uvs.clear();
+  fin.uv_indices.clear();
+  fin.positions.push_back({-1, -2, 2});
+  fin.positions.push_back({1, -2, 2});
+  fin.face_vertex_counts.push_back(4);
+  fin.face_vertex_indices.insert(fin.face_vertex_indices.end(), {4, 5, 9, 8});
+  Cage flipped = test::cube_cage();
+  std::reverse(flipped.face_vertex_indices.begin() + 4, flipped.face_vertex_indices.begin() + 8);
+  Cage repeated = test::cube_cage();
+  repeated.face_vertex_indices[2] = repeated.face_vertex_indices[0];
+  for (const Cage* c : {&fin, &flipped, &repeated}) {
+    std::string msg = error_of([&] { EXPECT_GT(Tessellator(*c, level(1)).triangle_count(), 40u); });
+    EXPECT_EQ(msg, "");
+  }
 }
 
 TEST(BadCages, LoopOnNonTriangles) {

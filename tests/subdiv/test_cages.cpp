@@ -1,6 +1,7 @@
 #include "tests/subdiv/test_cages.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -146,6 +147,12 @@ Cage grid_cage(int nx, int ny) {
       c.uv_indices.insert(c.uv_indices.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
     }
   return c;
+}
+
+Cage corpus_cage(const std::string& name) {
+  const char* src = std::getenv("DERMIS_SOURCE");
+  std::string dir = std::string(src ? src : ".") + "/tests/scenes/meshes/nonmanifold/";
+  return read_cage_obj(dir + name + ".obj", name);
 }
 
 std::string write_temp(const std::string& file_name, const std::string& text) {

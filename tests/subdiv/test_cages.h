@@ -25,6 +25,10 @@ Cage ngon_sheet_cage();
 /// Flat grid [0,nx] x [0,ny] at z = 0 with shared UVs (u,v) = (x/nx, y/ny).
 Cage grid_cage(int nx, int ny);
 
+/// A cage of the non-manifold corpus, tests/scenes/meshes/nonmanifold/<name>.obj (see
+/// make_nonmanifold.py there), read with read_cage_obj; the object is named `name`.
+Cage corpus_cage(const std::string& name);
+
 /// Write `text` to a fresh file in the temp directory; returns its path.
 std::string write_temp(const std::string& file_name, const std::string& text);
 
