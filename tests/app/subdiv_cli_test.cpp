@@ -1,6 +1,6 @@
-// `dermis render` on subdivision shots: every kind of bad cage (and a triangle budget
-// exceeded) exits 2 naming the object and the problem and writes nothing; a good shot
-// with uniform, adaptive and Loop objects renders.
+// `dermis render` on subdivision shots: every kind of bad cage or OBJ file (and a triangle
+// budget exceeded) exits 2 naming the object and the problem and writes nothing; a good
+// shot with uniform, adaptive and Loop objects renders, and so does the non-manifold corpus.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -60,10 +60,9 @@ struct BadCage {
 const std::vector<BadCage> kBadCages = {
     {"index_out_of_range",
      "index-out-of-range",
-     {"index_out_of_range.obj:12", "references vertex 8 (0-based)", "has 8 vertices"}},
+     {"index_out_of_range.obj:12:", "face references vertex 9 but the file has 8 'v' records"}},
     {"two_vertex_face", "two-vertex-face", {"two_vertex_face.obj:16", "face has 2 vertices (need at least 3)"}},
     {"nan_position", "nan-position", {"nan_position.obj:4", "\"nan\" is not finite"}},
-    {"non_manifold", "non-manifold", {"edge (4, 5) is shared by 3 faces", "non-manifold"}},
     {"loop_on_quads", "loop-on-quads", {"face 0 has 4 vertices", "the loop scheme needs triangles"}},
     {"crease_missing_edge",
      "crease-missing-edge",
@@ -75,6 +74,12 @@ const std::vector<BadCage> kBadCages = {
      "seq-topology",
      {"seq_topology.0002.obj", "seq_topology.0001.obj", "changes topology", "9 cage vertices", "has 8"}},
     {"seq_nan", "seq-nan", {"seq_nan.0002.obj:3", "\"inf\" is not finite"}},
+    // The shared OBJ reader, for cages and plain meshes alike.
+    {"hedit", "hedit", {"hedit.obj:16:", "tag 'vertexedit'", "OpenSubdiv 3 has no hierarchical edits"}},
+    {"index_overflow", "index-overflow", {"index_overflow.obj:12:7:", "\"4294967297\" is out of range"}},
+    {"plain_uv_some",
+     "plain-uv-some",
+     {"plain_uv_some.obj:19:1:", "face has no 'vt' indices but the face at line 14 has them"}},
 };
 
 TEST(SubdivCli, EachBadCageExitsTwoNamingTheObjectAndTheProblemAndWritesNothing) {
@@ -99,6 +104,15 @@ TEST(SubdivCli, EachBadCageExitsTwoNamingTheObjectAndTheProblemAndWritesNothing)
     if (e.path().extension() != ".json") continue;
     EXPECT_TRUE(covered.count(e.path().filename().string())) << e.path() << " has no case here";
   }
+}
+
+TEST(SubdivCli, NonManifoldCorpusRenders) {
+  // Fins, flipped faces, touching pieces, quad poles, a 100-face edge, collapsed faces.
+  fs::path out = fresh_dir("nonmanifold");
+  Result r = render(fs::path(source_dir()) / "tests/scenes/meshes/nonmanifold/corpus.json", out);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "f.0001.exr"));
+  fs::remove_all(out);
 }
 
 TEST(SubdivCli, UniformAdaptiveAndLoopObjectsRender) {

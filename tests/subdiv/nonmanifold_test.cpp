@@ -70,8 +70,8 @@ struct P3 {
 };
 
 /// Limit positions of the level-`level` vertices of OpenSubdiv's uniform refinement that
-/// belong to faces whose base face renders (not a hole, not collapsed), with the options
-/// the Tessellator uses by default.
+/// belong to faces whose base face renders (not a hole, not collapsed, not dropped by the
+/// boundary rule `none`), with the rules the Tessellator takes from the cage's tags.
 std::vector<Vec3> uniform_limit_points(const Cage& cage, SubdivScheme scheme, int level) {
   std::vector<int> counts(cage.face_vertex_counts.begin(), cage.face_vertex_counts.end());
   std::vector<int> indices(cage.face_vertex_indices.begin(), cage.face_vertex_indices.end());
@@ -100,7 +100,19 @@ std::vector<Vec3> uniform_limit_points(const Cage& cage, SubdivScheme scheme, in
   d.numHoles = int(holes.size());
   d.holeIndices = holes.data();
   Sdc::Options o;
-  o.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
+  switch (cage.interpolate_boundary.value_or(BoundaryInterpolation::edge_and_corner)) {
+    case BoundaryInterpolation::none:
+      o.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_NONE);
+      break;
+    case BoundaryInterpolation::edge:
+      o.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_ONLY);
+      break;
+    case BoundaryInterpolation::edge_and_corner:
+      o.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
+      break;
+  }
+  if (cage.crease_method == CreaseMethod::chaikin) o.SetCreasingMethod(Sdc::Options::CREASE_CHAIKIN);
+  if (cage.smooth_triangles == true) o.SetTriangleSubdivision(Sdc::Options::TRI_SUB_SMOOTH);
   Sdc::SchemeType type = scheme == SubdivScheme::loop       ? Sdc::SCHEME_LOOP
                          : scheme == SubdivScheme::bilinear ? Sdc::SCHEME_BILINEAR
                                                             : Sdc::SCHEME_CATMARK;
@@ -129,7 +141,7 @@ std::vector<Vec3> uniform_limit_points(const Cage& cage, SubdivScheme scheme, in
   for (int f = 0; f < last.GetNumFaces(); ++f) {
     int base = f;
     for (int l = level; l > 0; --l) base = refiner->GetLevel(l).GetFaceParentFace(base);
-    if (skip[size_t(base)]) continue;
+    if (skip[size_t(base)] || refiner->GetLevel(0).IsFaceHole(base)) continue;
     for (int v : last.GetFaceVertices(f)) keep[size_t(v)] = 1;
   }
   std::vector<Vec3> out;
@@ -138,8 +150,8 @@ std::vector<Vec3> uniform_limit_points(const Cage& cage, SubdivScheme scheme, in
   return out;
 }
 
-/// For each query point, the distance to the nearest of `points` if below `radius`, else
-/// +inf (a hash grid of cells of size `radius`).
+/// For each query point, the distance to the nearest of `points`: through a hash grid of
+/// cells of size `radius` when that nearest is closer than `radius`, by brute force otherwise.
 std::vector<float> nearest_within(const std::vector<Vec3>& points, const std::vector<Vec3>& queries, float radius) {
   using Key = std::tuple<int64_t, int64_t, int64_t>;
   auto key = [&](Vec3 p, int dx, int dy, int dz) {
@@ -158,7 +170,9 @@ std::vector<float> nearest_within(const std::vector<Vec3>& points, const std::ve
           if (it == grid.end()) continue;
           for (uint32_t i : it->second) best = std::min(best, length(points[i] - q));
         }
-    out.push_back(best <= radius ? best : std::numeric_limits<float>::infinity());
+    if (!(best <= radius))
+      for (Vec3 p : points) best = std::min(best, length(p - q));
+    out.push_back(best);
   }
   return out;
 }
@@ -166,6 +180,7 @@ std::vector<float> nearest_within(const std::vector<Vec3>& points, const std::ve
 struct Agreement {
   float worst_ours = 0, worst_theirs = 0;  ///< largest nearest distance, each direction
   size_t ours = 0, theirs = 0;
+  float size = 0;  ///< diagonal of the cage's bounding box
 };
 
 /// Our level-L tessellation's vertices against OpenSubdiv's level-L uniform limit points:
@@ -175,8 +190,9 @@ Agreement agreement(const Cage& cage, SubdivScheme scheme, int level) {
   std::vector<Vec3> ref = uniform_limit_points(cage, scheme, level);
   Vec3 lo(1e30f), hi(-1e30f);
   for (Vec3 p : cage.positions) lo = vmin(lo, p), hi = vmax(hi, p);
-  const float radius = 1e-2f * std::max(1.0f, length(hi - lo));
+  const float radius = 1e-3f * std::max(1.0f, length(hi - lo));
   Agreement a;
+  a.size = length(hi - lo);
   a.ours = m.positions.size();
   a.theirs = ref.size();
   for (float d : nearest_within(ref, m.positions, radius)) a.worst_ours = std::max(a.worst_ours, d);
@@ -454,6 +470,7 @@ TEST(OpenSubdivRegressionShapes, EveryShapeButTheHierarchicalEditsTessellatesAsO
     if (e.path().extension() == ".obj") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   int rendered = 0, refused = 0;
+  float worst_all = 0;
   for (const auto& f : files) {
     std::string name = f.stem().string();
     SCOPED_TRACE(name);
@@ -463,11 +480,30 @@ TEST(OpenSubdivRegressionShapes, EveryShapeButTheHierarchicalEditsTessellatesAsO
     try {
       Cage cage = read_cage_obj(f.string(), name);
       expect_same_edges(cage, scheme);
-      // why level 2 and a looser bound: semi-sharp creases and Gregory end caps make our
-      // patches approximate the limit a little away from patch corners.
-      Agreement a = agreement(cage, scheme, 2);
-      std::printf("%-32s %6zu vertices, worst %.1e / %.1e\n", name.c_str(), a.ours, double(a.worst_ours),
-                  double(a.worst_theirs));
+      // The reference is exact only where no semi-sharp feature is left (the limit masks
+      // of Far::PrimvarRefiner::Limit treat a crease still sharp at that level as sharp
+      // for ever), so compare at the level where every sharpness has decayed: up to our
+      // isolation level, where our vertices are patch corners.
+      float semi = 0;
+      for (const Crease& k : cage.creases)
+        if (k.sharpness < 10) semi = std::max(semi, k.sharpness);
+      for (const Corner& k : cage.corners)
+        if (k.sharpness < 10) semi = std::max(semi, k.sharpness);
+      const int level = std::max(2, int(std::ceil(semi)));
+      if (uint64_t(cage.face_count()) << (2 * level) > (uint64_t(1) << 21)) {
+        std::printf("%-32s not compared: sharpness %g needs level %d\n", name.c_str(), double(semi), level);
+        ++rendered;
+        continue;
+      }
+      Agreement a = agreement(cage, scheme, level);
+      float worst = std::max(a.worst_ours, a.worst_theirs) / a.size;
+      std::printf("%-32s level %d: %6zu vertices, worst %.1e of the size%s\n", name.c_str(), level, a.ours,
+                  double(worst), worst > 1e-5f ? "  (patch approximation)" : "");
+      worst_all = std::max(worst_all, worst);
+      // why so loose: where OpenSubdiv's patches approximate its limit (smooth features
+      // isolated to 3 levels, valence-2 vertices, some inf-sharp configurations) shapes
+      // deviate by up to ~1e-2 of their size; a missing or extra face gives more.
+      EXPECT_LE(worst, 3e-2f);
       ++rendered;
     } catch (const Error& e) {
       std::printf("%-32s refused: %s\n", name.c_str(), e.entries().at(0).message.c_str());
@@ -476,7 +512,9 @@ TEST(OpenSubdivRegressionShapes, EveryShapeButTheHierarchicalEditsTessellatesAsO
       ++refused;
     }
   }
-  std::printf("%d of %zu shapes tessellate, %d refused\n", rendered, files.size(), refused);
+  std::printf("%d of %zu shapes tessellate, %d refused; worst deviation %.1e of a shape's size\n", rendered,
+              files.size(), refused, double(worst_all));
+  EXPECT_EQ(refused, 5);
 }
 
 }  // namespace

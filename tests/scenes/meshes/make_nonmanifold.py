@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes the non-manifold cage corpus into nonmanifold/ next to this script (run it again
 to regenerate): one cage per kind of topology that OpenSubdiv accepts and a manifold-only
-reader would refuse, plus corpus.json, a shot that renders them all.
+reader would refuse, plus corpus.json, a shot that renders them all (three of them translucent, so that subsurface
+probes cross fins, touching pieces and poles).
 
 fin_cube.obj        cube [-1,1]^3 + a fin quad on its edge 5-6 (1-based): 3 faces on one edge
 flipped_cube.obj    cube [-1,1]^3 whose top face (z = 1) is wound the other way
@@ -122,15 +123,18 @@ def shot():
         ("loop_fin_tetra", "loop", (3, 0, -4)),
     ]
     lines = []
+    translucent = ("fin_cube", "touching_cubes", "quad_pole")  # subsurface probes cross their fins and cones
     for name, scheme, (x, y, z) in objects:
         sub = f'{{"scheme": "{scheme}", "level": 3}}' if name != "quad_pole" else \
             '{"scheme": "catmull-clark", "max_edge_pixels": 4, "max_level": 4}'
-        lines.append(f'    {{"name": "{name}", "mesh": "{name}.obj", "material": "clay",\n'
+        material = "wax" if name in translucent else "clay"
+        lines.append(f'    {{"name": "{name}", "mesh": "{name}.obj", "material": "{material}",\n'
                      f'     "transform": {{"translate": [{x}, {y}, {z}]}}, "subdiv": {sub}}}')
     text = ('{\n  "version": 1,\n  "render": {"resolution": [64, 36], "spp": 1},\n'
             '  "camera": {"look_at": {"eye": [0, 9, 14], "target": [-1, 0, -1]}, "fov": 50},\n'
             '  "lights": [{"type": "distant", "direction": [-0.3, -1, -0.5], "intensity": 3}],\n'
-            '  "materials": {"clay": {}},\n  "objects": [\n' + ",\n".join(lines) + "\n  ]\n}\n")
+            '  "materials": {"clay": {}, "wax": {"type": "subsurface", "albedo": [0.9, 0.7, 0.5], "scale": 0.3}},\n'
+            '  "objects": [\n' + ",\n".join(lines) + "\n  ]\n}\n")
     with open(os.path.join(HERE, "corpus.json"), "w") as f:
         f.write(text)
 
