@@ -23,20 +23,16 @@ endif()
 
 include(DermisDeps)
 
-# Every module includes from the repository root: #include "shading/bsdf/diffuse.h".
+# Every module includes from the repository root: #include "shading/bsdf/lambert.h".
 set(DERMIS_ROOT ${CMAKE_SOURCE_DIR})
 configure_file(src/core/version.h.in ${CMAKE_BINARY_DIR}/generated/src/core/version.h @ONLY)
 
 # Module libraries; the dependency direction is enforced by what each one links.
 add_subdirectory(src/core)
 add_subdirectory(geometry)
-if(EXISTS ${CMAKE_SOURCE_DIR}/geometry/subdiv/CMakeLists.txt)
-  add_subdirectory(geometry/subdiv)
-endif()
+add_subdirectory(geometry/subdiv)
 add_subdirectory(shading)
-if(EXISTS ${CMAKE_SOURCE_DIR}/shading/bssrdf/CMakeLists.txt)
-  add_subdirectory(shading/bssrdf)
-endif()
+add_subdirectory(shading/bssrdf)
 add_subdirectory(src/scene)
 add_subdirectory(src/render)
 add_subdirectory(src/io)

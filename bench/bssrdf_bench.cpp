@@ -1,4 +1,4 @@
-// The seed's claims as measured ratios, in the renderer:
+// The claims of King et al. 2013 as measured ratios, in the renderer:
 //  1. probe axes: `normal` vs `mis` on a flat slab and on a sphere about Rmax in radius
 //     (variance per pixel at equal spp, and efficiency = 1 / (variance x time));
 //  2. lobes: `widest` vs `mis` on a three-lobe profile;

@@ -1,5 +1,8 @@
-# Third-party packages (Debian 12). Three of their CMake configs need repairs; see
-# ../shared/TOOLCHAIN.md.
+# Third-party packages (Debian 12). Three of their CMake configs need repairs:
+# OpenSubdiv's config names a static libosdCPU.a that Debian does not ship (FindOpenSubdiv.cmake
+# here finds the headers and libosdCPU.so instead); OpenImageIO's imported target lists
+# /usr/include/opencv4, which does not exist; OpenColorIO's config lives flat in /usr/share/cmake
+# and computes its include directory as /include. The last two are repaired below.
 
 # Remove include directories that do not exist from an imported target (Debian's OIIO
 # config lists /usr/include/opencv4; OCIO's computes /include).
@@ -34,7 +37,4 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
 if(DERMIS_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)
-endif()
-if(DERMIS_BUILD_BENCH)
-  find_package(benchmark CONFIG REQUIRED)
 endif()

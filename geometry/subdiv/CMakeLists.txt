@@ -1,4 +1,4 @@
-# Subdivision cages tessellated with OpenSubdiv (issue 3). OpenSubdiv and Embree are
+# Subdivision cages tessellated with OpenSubdiv. OpenSubdiv and Embree are
 # PRIVATE: no public header of this library includes them.
 add_library(dermis_subdiv STATIC cage_reader.cpp cage_topology.cpp dicing.cpp osd_limit.cpp subdiv_settings.cpp
                                  tessellator.cpp)

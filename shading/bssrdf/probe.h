@@ -33,9 +33,9 @@
 
 namespace dermis {
 
-/// Which axes probes run along. `normal` is the seed's baseline (p_n = 1): unbiased only
+/// Which axes probes run along. `normal` is the baseline of King et al. 2013 (p_n = 1): unbiased only
 /// where no surface inside the sphere is parallel to n (such surfaces are never hit).
-/// `split` goes beyond the seed: every sample traces one probe along EACH axis (the one
+/// `split` goes beyond King et al.: every sample traces one probe along EACH axis (the one
 /// random number reused for channel, lobe and radius of each), and the hits of all three are
 /// combined by the multi-sample balance (or power) heuristic, each axis counting with
 /// probability 1. On flat ground the u and v probes find nothing and the n probe carries
@@ -43,7 +43,7 @@ namespace dermis {
 /// three probe rays per sample.
 enum class ProbeAxes { mis, normal, split };
 /// How the lobe is chosen within a channel: by lobe weight with MIS over the lobes
-/// (`mis`), or always the channel's widest lobe (`widest`, the seed's baseline; the pdf is
+/// (`mis`), or always the channel's widest lobe (`widest`, King et al.'s baseline; the pdf is
 /// then that lobe's alone).
 enum class LobeSampling { mis, widest };
 /// Multiple importance sampling weights of a hit: the balance heuristic (the probe pdf
@@ -61,7 +61,7 @@ struct ProbeOptions {
   ProbeHits hits = ProbeHits::all;
 };
 
-/// Axis indices of the shading frame: 0 = s (the seed's u), 1 = t (v), 2 = n.
+/// Axis indices of the shading frame: 0 = s (King et al.'s u), 1 = t (v), 2 = n.
 inline Vec3 frame_axis(const Frame& f, int axis) { return axis == 0 ? f.s : (axis == 1 ? f.t : f.n); }
 /// Probability of choosing `axis`: (1/4, 1/4, 1/2) for mis, (0, 0, 1) for normal.
 inline float axis_probability(int axis, ProbeAxes axes) {
@@ -125,7 +125,7 @@ float probe_hit_weight(Vec3 xo, const Frame& frame, const RgbProfile& profile, c
 /// Streaming weighted reservoir of one candidate driven by ONE random number: candidate i
 /// replaces the selection with probability w_i / (w_1 + ... + w_i), the number being
 /// rescaled into [0,1) after each decision, so the final selection is j with probability
-/// w_j / sum w, deterministic given u (the seed's "choose one hit among all probe hits").
+/// w_j / sum w, deterministic given u (King et al. 2013: "choose one hit among all probe hits").
 class WeightedReservoir {
  public:
   explicit WeightedReservoir(float u) : u_(u) {}

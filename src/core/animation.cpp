@@ -48,8 +48,10 @@ Trs lerp_trs(const Trs& a, const Trs& b, float t) {
   return {lerp(t, a.translate, b.translate), slerp(a.rotate, b.rotate, t), lerp(t, a.scale, b.scale)};
 }
 
-/// Centripetal-free (uniform-parameter) Catmull-Rom between p1 and p2 with non-uniform
-/// key times, by the Barry-Goldman pyramid; `mix` is lerp for vectors, slerp for quats.
+/// Catmull-Rom between p1 and p2 whose knots are the key times t0..t3 (so unevenly spaced
+/// keys keep their timing; the knots are not the centripetal ones, which would follow the
+/// distances between the values), evaluated by the pyramid of Barry and Goldman (SIGGRAPH
+/// 1988); `mix` is lerp for vectors, slerp for quaternions.
 template <typename T, typename Mix>
 T catmull_rom(const T& p0, const T& p1, const T& p2, const T& p3, float t0, float t1, float t2, float t3, float t,
               Mix mix) {
@@ -73,7 +75,8 @@ Trs AnimatedTransform::evaluate(float frame) const {
   const TransformKey& k2 = keys_[i + 1];
   float t = (frame - k1.time) / (k2.time - k1.time);
   if (interp_ == Interpolation::Linear) return lerp_trs(k1.value, k2.value, t);
-  // Phantom end keys mirror the neighbours so the curve is defined at both ends.
+  // Phantom end keys repeat the end value one interval beyond it, so the curve is defined
+  // at both ends.
   TransformKey k0 = i > 0 ? keys_[i - 1] : TransformKey{2 * k1.time - k2.time, k1.value};
   TransformKey k3 = i + 2 < keys_.size() ? keys_[i + 2] : TransformKey{2 * k2.time - k1.time, k2.value};
   auto vmix = [](Vec3 a, Vec3 b, float x) { return lerp(x, a, b); };

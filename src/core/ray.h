@@ -1,6 +1,8 @@
 #pragma once
-/// A ray with the time (in frames, relative to the frame being rendered) that every
-/// segment of a path carries: geometry is intersected where it is at that time.
+/// A ray with the time that every segment of a path carries: geometry is intersected
+/// where it is at that time. The time is a fraction of the frame's motion interval
+/// (0 = its open, 1 = its close; render/camera.h's MotionInterval maps it to frames),
+/// the same normalised time Embree's motion blur takes.
 
 #include <limits>
 

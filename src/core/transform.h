@@ -16,7 +16,8 @@ struct Mat4 {
 };
 
 Mat4 operator*(const Mat4& a, const Mat4& b);
-/// Inverse by cofactors in double precision; returns false for a singular matrix.
+/// Inverse by Gauss-Jordan elimination with partial pivoting in double precision; returns
+/// false for a singular matrix (a pivot below 1e-12).
 bool invert(const Mat4& a, Mat4& out);
 Mat4 transpose(const Mat4& a);
 

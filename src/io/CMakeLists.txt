@@ -1,13 +1,9 @@
 # src/io: image files (OpenImageIO) and colour management (OpenColorIO). Both libraries
 # stay PRIVATE: their headers (and OIIO's bundled fmt) never reach other modules.
 add_library(dermis_io STATIC atomic_file.cpp color.cpp exr_output.cpp image_input.cpp oiio_write.cpp)
-# why: until src/scene builds a library, color.h needs only the header-only ColorDesc
-# from src/scene/shot.h (reachable through dermis_core's repository-root include path).
-if(TARGET dermis_scene)
-  target_link_libraries(dermis_io PUBLIC dermis_scene)
-endif()
+# color.h takes the shot's ColorDesc (src/scene/shot.h).
 target_link_libraries(dermis_io
-  PUBLIC dermis_core
+  PUBLIC dermis_core dermis_scene
   PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util OpenColorIO::OpenColorIO)
 # why: the bundled config is found without installing (source tree) and after `install`
 # (<prefix>/share/dermis/ocio, looked up relative to the executable).

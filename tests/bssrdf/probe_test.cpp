@@ -1,7 +1,7 @@
 // Probe sampling and weights: the sampled geometry, chi-square of the hits on a plane
 // against probe_pdf, E[sum 1/pdf] = area inside the sphere, unbiasedness against an
 // independent reference on a plane, a sphere, a slab and a box corner for every option,
-// the weighted reservoir, and the variance ratios behind the seed's claims.
+// the weighted reservoir, and the variance ratios behind the claims of King et al. 2013.
 #include "shading/bssrdf/probe.h"
 
 #include <gtest/gtest.h>
@@ -312,7 +312,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, ProbeEstimators, ::testing::Values("plane", "sp
                          [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 TEST(ProbeEstimatorsNegative, NormalOnlyMissesWallsParallelToN) {
-  // The seed's motivation, and proof that the area check can fail: with the geometric
+  // The motivation of King et al.'s axis MIS, and proof that the area check can fail: with the geometric
   // normal at a box corner the walls are parallel to n, so normal-only probes never reach
   // them and E[sum 1/pdf] falls short of the area; the axis MIS recovers it.
   RgbProfile p = test::three_lobe_profile();
@@ -359,11 +359,11 @@ TEST(ProbeEstimatorsNegative, AreaCheckRejectsAPdfWithoutTheCosine) {
   EXPECT_FALSE(agrees(wrong, area, 0)) << "the pdf without the cosine passed";
 }
 
-// ---- the seed's comparisons as variance ratios ----------------------------------------------
+// ---- King et al.'s comparisons as variance ratios --------------------------------------------
 
 TEST(ProbeVariance, SeedComparisons) {
   // Variance per probe of the estimate of sum_c integral R_c f dA, same probe count for
-  // every mode. Printed for the closing note; the assertions are the seed's claims where
+  // every mode. Printed for the reader; the assertions are King et al.'s claims where
   // they are not marginal: lobe MIS beats the widest lobe alone, normal-only probing wins
   // on flat ground and loses where much of the profile's mass lies on steep surfaces.
   RgbProfile p = test::three_lobe_profile();

@@ -106,7 +106,7 @@ TEST(SubsurfaceFurnace, LambertSlabReturnsItsAlbedoForEverySamplingOption) {
       auto e = furnace_error(*s, img, ch, -1);
       EXPECT_NEAR(e.mean, 0, 4 * e.std_error()) << c.name << " channel " << ch;
       // The margin is tight enough to see a 2 % bias (5 % for the noisy `widest` baseline:
-      // the seed's point is that lobe MIS beats it).
+      // King et al.'s point is that lobe MIS beats it).
       EXPECT_LT(4 * e.std_error(), (c.lobes_mis ? 0.02 : 0.05) * kAlbedo) << c.name;
     }
   }
