@@ -8,6 +8,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "src/scene/limits.h"
+
 namespace dermis::scene_detail {
 
 namespace {
@@ -85,12 +87,6 @@ struct PointerTracker {
   }
 };
 
-std::string format_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 std::string lower(std::string_view s) {
   std::string r(s);
   for (char& c : r) c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -118,9 +114,52 @@ std::string join(const std::vector<std::string>& names) {
   return s;
 }
 
+/// One linear pass over the raw text, before parsing: refuses nesting deeper than
+/// kMaxJsonDepth and strings longer than kMaxStringBytes at the line:col where the limit is
+/// crossed. Brackets inside strings do not count; a malformed file passes on to the parser,
+/// which reports it.
+bool check_limits(std::string_view text, const std::string& file, ErrorList& errors) {
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  size_t string_start = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    char c = text[i];
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+      if (in_string && i - string_start > limits::kMaxStringBytes) {
+        errors.add(file, line_col(text, string_start + 1),
+                   "string longer than " + std::to_string(limits::kMaxStringBytes) + " bytes (the longest allowed)");
+        return false;
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+      string_start = i;
+    } else if (c == '[' || c == '{') {
+      if (++depth > limits::kMaxJsonDepth) {
+        errors.add(file, line_col(text, i + 1),
+                   "arrays and objects nested deeper than " + std::to_string(limits::kMaxJsonDepth) +
+                       " levels (the deepest allowed)");
+        return false;
+      }
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 std::optional<Json> parse_json(std::string_view text, const std::string& file, ErrorList& errors) {
+  if (!check_limits(text, file, errors)) return std::nullopt;
   PointerTracker tracker;
   try {
     Json j = Json::parse(text, [&](int, Json::parse_event_t e, Json& parsed) { return tracker.on_event(e, parsed); });
@@ -140,6 +179,12 @@ std::optional<Json> parse_json(std::string_view text, const std::string& file, E
     errors.add(file, loc, what);
   }
   return std::nullopt;
+}
+
+std::string format_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
 }
 
 std::string pointer_token(std::string_view key) {
@@ -172,6 +217,14 @@ bool Range::contains(double v) const {
   if (lo_open ? !(v > lo) : !(v >= lo)) return false;
   if (hi_open ? !(v < hi) : !(v <= hi)) return false;
   return true;
+}
+
+Range Range::coordinate() {
+  return closed(-limits::kMaxCoordinate, limits::kMaxCoordinate).because("the largest coordinate Dermis traces");
+}
+
+Range Range::length() {
+  return closed(limits::kMinLength, limits::kMaxCoordinate).because("the lengths Dermis represents");
 }
 
 std::string Range::describe() const {
@@ -238,7 +291,7 @@ const Json* Reader::required(const Json& obj, const std::string& ptr, const std:
 
 bool Reader::check_range(const std::string& ptr, double v, const Range& r, const Json& original) {
   if (r.contains(v)) return true;
-  error(ptr, "must be " + r.describe() + ", got " + original.dump());
+  error(ptr, "must be " + r.describe() + (r.why ? std::string(" (") + r.why + ")" : "") + ", got " + original.dump());
   return false;
 }
 
@@ -373,6 +426,18 @@ bool Reader::read_vec3(const Json& v, const std::string& ptr, Vec3& out, Range r
   return true;
 }
 
+bool Reader::read_direction(const Json& v, const std::string& ptr, Vec3& out, const std::string& what) {
+  std::vector<double> d;
+  if (!read_numbers(v, ptr, 3, d)) return false;
+  double len = std::hypot(d[0], d[1], d[2]);
+  if (!(len > 0)) {
+    error(ptr, what + " has zero length");
+    return false;
+  }
+  out = Vec3(float(d[0] / len), float(d[1] / len), float(d[2] / len));
+  return true;
+}
+
 bool Reader::read_rgb(const Json& v, const std::string& ptr, Rgb& out, Range r) {
   if (v.is_number()) {
     float g;
@@ -406,6 +471,24 @@ bool Reader::read_matrix(const Json& v, const std::string& ptr, Transform& out) 
                    "]; matrices are row-major with the translation in elements 3, 7, 11 (is it transposed?)");
     return false;
   }
+  bool ok = true;
+  for (int r = 0; r < 3; ++r)
+    if (!Range::coordinate().contains(d[size_t(4 * r + 3)])) {
+      error(ptr + "/" + std::to_string(4 * r + 3), "translation must be " + Range::coordinate().describe() + " (" +
+                                                       Range::coordinate().why + "), got " +
+                                                       v[size_t(4 * r + 3)].dump());
+      ok = false;
+    }
+  for (int c = 0; c < 3; ++c) {
+    double len = std::hypot(d[size_t(c)], d[size_t(4 + c)], d[size_t(8 + c)]);
+    if (len > limits::kMaxScale || (len > 0 && len < limits::kMinLength)) {
+      error(ptr, "column " + std::to_string(c) + " of the 3x3 part has length " + format_number(len) +
+                     ": scale factors must be in [" + format_number(limits::kMinLength) + ", " +
+                     format_number(limits::kMaxScale) + "]");
+      ok = false;
+    }
+  }
+  if (!ok) return false;
   try {
     Transform t = Transform::from_matrix(m);
     for (float x : t.inv.m)

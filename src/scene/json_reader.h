@@ -29,6 +29,9 @@ using Json = nlohmann::ordered_json;
 /// Duplicate keys (which JSON parsers silently collapse) are reported at their pointer.
 std::optional<Json> parse_json(std::string_view text, const std::string& file, ErrorList& errors);
 
+/// A number for messages, printf "%g" ("1e+12", "0.5").
+std::string format_number(double v);
+
 /// Escape one reference token of a JSON pointer (RFC 6901: '~' -> "~0", '/' -> "~1").
 std::string pointer_token(std::string_view key);
 
@@ -41,12 +44,23 @@ struct Range {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   bool lo_open = false, hi_open = false;
+  /// Why the range is what it is, printed after it ("must be in [a, b] (<why>), got x").
+  const char* why = nullptr;
   bool contains(double v) const;
   std::string describe() const;
   static Range at_least(double lo) { return {lo, std::numeric_limits<double>::infinity()}; }
   static Range above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true}; }
   static Range closed(double lo, double hi) { return {lo, hi}; }
   static Range open(double lo, double hi) { return {lo, hi, true, true}; }
+  Range because(const char* reason) const {
+    Range r = *this;
+    r.why = reason;
+    return r;
+  }
+  /// A coordinate of a position (limits::kMaxCoordinate).
+  static Range coordinate();
+  /// A positive length or distance (limits::kMinLength .. kMaxCoordinate).
+  static Range length();
 };
 
 /// "a string \"abc\"", "an array of 3 elements", "1.5": what the user wrote, briefly.
@@ -92,9 +106,18 @@ class Reader {
   /// An array of exactly `n` numbers, each in `r` (errors point at the element).
   bool read_numbers(const Json& v, const std::string& ptr, size_t n, std::vector<double>& out, Range r = {});
   bool read_vec3(const Json& v, const std::string& ptr, Vec3& out, Range r = {});
+  /// A position: three coordinates in Range::coordinate().
+  bool read_position(const Json& v, const std::string& ptr, Vec3& out) {
+    return read_vec3(v, ptr, out, Range::coordinate());
+  }
+  /// A direction: three numbers, not all zero (normalized in double precision, so that a
+  /// tiny but non-zero vector is still a direction).
+  bool read_direction(const Json& v, const std::string& ptr, Vec3& out, const std::string& what);
   /// A colour: [r, g, b] or one number for a grey; each component in `r`.
   bool read_rgb(const Json& v, const std::string& ptr, Rgb& out, Range r);
-  /// 16 numbers, row-major; must be affine and invertible.
+  /// 16 numbers, row-major; must be affine and invertible, with its translation in
+  /// Range::coordinate() and each column of its 3x3 part of a length in [kMinLength,
+  /// kMaxScale].
   bool read_matrix(const Json& v, const std::string& ptr, Transform& out);
 
   /// A path as written, resolved relative to the shot file's directory.

@@ -113,8 +113,9 @@ struct CheckerDesc {
   float scale = 8;
   Rgb a{0.8f, 0.8f, 0.8f}, b{0.1f, 0.1f, 0.1f};
   Rgb at(Vec2 uv) const {
-    long i = long(std::floor(uv.x * scale)) + long(std::floor(uv.y * scale));
-    return (i & 1) ? b : a;
+    // why double and fmod: floor(uv * scale) of a large UV need not fit an integer type.
+    double i = std::floor(double(uv.x) * scale) + std::floor(double(uv.y) * scale);
+    return std::fmod(i, 2.0) != 0 ? b : a;
   }
 };
 

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "src/scene/json_reader.h"
+#include "src/scene/limits.h"
 #include "src/scene/shot.h"
 
 namespace dermis {
@@ -47,6 +48,10 @@ const std::vector<std::string> kSubdivKeys = {"scheme",   "level",        "max_e
 const std::vector<std::string> kTransformKeys = {"translate", "rotate", "euler", "quaternion", "scale", "matrix"};
 const std::vector<std::string> kColorKeys = {"config", "working_space", "display", "view"};
 
+/// Whether `v`, computed from single-precision values, is within [lo, hi] up to their
+/// rounding (float(1e-12) is 9.99999998e-13: a value written as the limit is inside it).
+bool within(double v, double lo, double hi) { return v >= lo * (1 - 1e-6) && v <= hi * (1 + 1e-6); }
+
 std::string join(const std::vector<std::string>& v) {
   std::string s;
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
@@ -63,6 +68,18 @@ bool ends_with_nocase(const std::string& s, const std::string& suffix) {
   for (size_t i = 0; i < suffix.size(); ++i)
     if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) != suffix[i]) return false;
   return true;
+}
+
+/// Rotation angles in degrees, limits::kMaxDegrees.
+Range degrees_range() {
+  return Range::closed(-limits::kMaxDegrees, limits::kMaxDegrees)
+      .because("larger angles are not resolved to 0.01 degree in single precision");
+}
+
+/// Frame numbers (render frames and key frames), limits::kMaxFrame.
+Range frame_range() {
+  return Range::closed(-limits::kMaxFrame, limits::kMaxFrame)
+      .because("frame times are single-precision: 1/128-frame shutter resolution");
 }
 
 class ShotParser {
@@ -88,11 +105,13 @@ class ShotParser {
   void parse_lights(const Json& j, const std::string& p);
   void parse_light(const Json& j, const std::string& p, LightDesc& l);
   void parse_light_shape(const Json& j, const std::string& p, LightDesc& l);
+  void parse_quad_edges(const Json& j, const std::string& p, LightDesc& l);
   void parse_materials(const Json& j, const std::string& p);
   void parse_material(const Json& j, const std::string& p, MaterialDesc& m);
   void parse_subsurface(const Json& j, const std::string& p, MaterialDesc& m);
   void parse_checker(const Json& j, const std::string& p, MaterialDesc& m);
   void parse_profile_lobes(const Json& j, const std::string& p, SubsurfaceDesc& ss);
+  void check_scatter_distances(const Json& j, const std::string& p, const MaterialDesc& m);
   void parse_objects(const Json& j, const std::string& p);
   void parse_object(const Json& j, const std::string& p, ObjectDesc& o);
   void parse_subdiv(const Json& j, const std::string& p, SubdivSettings& s);
@@ -170,10 +189,12 @@ void ShotParser::parse_render(const Json& j, const std::string& p) {
     if (ok) rs.width = w, rs.height = h;
   });
   opt(j, p, "spp", [&](const Json& v, const std::string& q) { r_.read_int(v, q, rs.spp, Range::at_least(1)); });
-  opt(j, p, "max_depth",
-      [&](const Json& v, const std::string& q) { r_.read_int(v, q, rs.max_depth, Range::at_least(1)); });
-  opt(j, p, "rr_depth",
-      [&](const Json& v, const std::string& q) { r_.read_int(v, q, rs.rr_depth, Range::at_least(0)); });
+  opt(j, p, "max_depth", [&](const Json& v, const std::string& q) {
+    r_.read_int(v, q, rs.max_depth, Range::closed(1, limits::kMaxDepth));
+  });
+  opt(j, p, "rr_depth", [&](const Json& v, const std::string& q) {
+    r_.read_int(v, q, rs.rr_depth, Range::closed(0, limits::kMaxDepth));
+  });
   opt(j, p, "seed", [&](const Json& v, const std::string& q) { r_.read_uint64(v, q, rs.seed); });
   opt(j, p, "filter", [&](const Json& v, const std::string& q) { parse_filter(v, q); });
   opt(j, p, "output", [&](const Json& v, const std::string& q) {
@@ -229,7 +250,7 @@ void ShotParser::parse_frames(const Json& j, const std::string& p) {
   RenderSettings& rs = shot_.render;
   if (j.is_number()) {
     int f;
-    if (r_.read_int(j, p, f)) rs.frame_start = rs.frame_end = f;
+    if (r_.read_int(j, p, f, frame_range())) rs.frame_start = rs.frame_end = f;
     return;
   }
   if (!j.is_array() || j.size() != 2) {
@@ -237,8 +258,8 @@ void ShotParser::parse_frames(const Json& j, const std::string& p) {
     return;
   }
   int a = 0, b = 0;
-  bool ok = r_.read_int(j[0], p + "/0", a);
-  ok = r_.read_int(j[1], p + "/1", b) && ok;
+  bool ok = r_.read_int(j[0], p + "/0", a, frame_range());
+  ok = r_.read_int(j[1], p + "/1", b, frame_range()) && ok;
   if (!ok) return;
   if (b < a) {
     r_.error(p, "end frame " + std::to_string(b) + " is before start frame " + std::to_string(a));
@@ -257,16 +278,26 @@ void ShotParser::parse_camera(const Json& j, const std::string& p) {
     int t;
     r_.read_enum(v, q, {"perspective"}, t, "camera type");
   });
-  opt(j, p, "fov",
-      [&](const Json& v, const std::string& q) { r_.read_float(v, q, c.fov_degrees, Range::open(0, 180)); });
+  opt(j, p, "fov", [&](const Json& v, const std::string& q) {
+    Range r = v.is_number() && v.get<double>() > 0 && v.get<double>() < limits::kMinFovDegrees
+                  ? Range{limits::kMinFovDegrees, 180, false, true, "narrower views lose their pixel directions"}
+                  : Range::open(0, 180);
+    r_.read_float(v, q, c.fov_degrees, r);
+  });
   if (j.contains("look_at") && j.contains("matrix")) r_.error(p, "give either \"look_at\" or \"matrix\", not both");
   bool has_focus = j.contains("focus_distance");
   opt(j, p, "look_at", [&](const Json& v, const std::string& q) { parse_look_at(v, q, has_focus); });
   opt(j, p, "matrix", [&](const Json& v, const std::string& q) { parse_camera_matrix(v, q); });
-  opt(j, p, "aperture",
-      [&](const Json& v, const std::string& q) { r_.read_float(v, q, c.aperture_radius, Range::at_least(0)); });
-  opt(j, p, "focus_distance",
-      [&](const Json& v, const std::string& q) { r_.read_float(v, q, c.focus_distance, Range::above(0)); });
+  opt(j, p, "aperture", [&](const Json& v, const std::string& q) {
+    Range r = v.is_number() && v.get<double>() < 0
+                  ? Range::at_least(0)
+                  : Range::closed(0, limits::kMaxCoordinate).because("the lengths Dermis represents");
+    r_.read_float(v, q, c.aperture_radius, r);
+  });
+  opt(j, p, "focus_distance", [&](const Json& v, const std::string& q) {
+    Range r = v.is_number() && v.get<double>() <= 0 ? Range::above(0) : Range::length();
+    r_.read_float(v, q, c.focus_distance, r);
+  });
   opt(j, p, "shutter", [&](const Json& v, const std::string& q) {
     std::vector<double> s;
     if (!r_.read_numbers(v, q, 2, s, Range::closed(-1, 1))) return;
@@ -297,22 +328,30 @@ void ShotParser::parse_look_at(const Json& j, const std::string& p, bool has_foc
   std::string q;
   bool ok = true;
   if (const Json* v = r_.required(j, p, "eye", q))
-    ok = r_.read_vec3(*v, q, eye) && ok;
+    ok = r_.read_position(*v, q, eye) && ok;
   else
     ok = false;
   if (const Json* v = r_.required(j, p, "target", q))
-    ok = r_.read_vec3(*v, q, target) && ok;
+    ok = r_.read_position(*v, q, target) && ok;
   else
     ok = false;
-  if (const Json* v = r_.member(j, p, "up", q)) ok = r_.read_vec3(*v, q, up) && ok;
+  if (const Json* v = r_.member(j, p, "up", q)) ok = r_.read_direction(*v, q, up, "up") && ok;
   if (!ok) return;
-  float dist = length(target - eye);
-  if (!(dist > 0)) {
-    r_.error(p, "eye and target are the same point");
+  // why double: with coordinates up to 1e12 the float square of the distance could
+  // overflow, and a tiny distance would underflow into a wrong "same point".
+  double dx = double(target.x) - eye.x, dy = double(target.y) - eye.y, dz = double(target.z) - eye.z;
+  double dist = std::hypot(dx, dy, dz);
+  if (!(dist >= limits::kMinLength)) {
+    r_.error(p, dist > 0 ? "eye and target are " + scene_detail::format_number(dist) +
+                               " apart, closer than the smallest length Dermis represents (" +
+                               scene_detail::format_number(limits::kMinLength) + ")"
+                         : std::string("eye and target are the same point"));
     return;
   }
-  if (length(cross(normalize(up), (target - eye) / dist)) < 1e-6f) {
-    r_.error(p + "/up", "up is zero or parallel to the view direction");
+  double cx = double(up.y) * dz - double(up.z) * dy, cy = double(up.z) * dx - double(up.x) * dz,
+         cz = double(up.x) * dy - double(up.y) * dx;
+  if (std::hypot(cx, cy, cz) < 1e-6 * dist) {
+    r_.error(p + "/up", "up is parallel to the view direction");
     return;
   }
   shot_.camera.camera_to_world = Transform::look_at(eye, target, up);
@@ -386,40 +425,40 @@ void ShotParser::parse_light(const Json& j, const std::string& p, LightDesc& l) 
   opt(j, p, "color", [&](const Json& v, const std::string& k) { r_.read_rgb(v, k, l.color, Range::at_least(0)); });
   opt(j, p, "intensity",
       [&](const Json& v, const std::string& k) { r_.read_float(v, k, l.intensity, Range::at_least(0)); });
+  double exposure = 0;
   opt(j, p, "exposure", [&](const Json& v, const std::string& k) {
-    float e = 0;
-    if (r_.read_float(v, k, e, Range::closed(-64, 64))) l.intensity *= std::exp2(e);
+    if (r_.read_number(v, k, exposure, Range::closed(-64, 64))) l.intensity = float(l.intensity * std::exp2(exposure));
   });
+  // why double: colour, intensity and 2^exposure are each in range, their product may not be.
+  double peak = std::max({l.color.r, l.color.g, l.color.b}) * double(l.intensity);
+  std::string what = l.type == LightType::Distant ? "irradiance" : "radiance";
+  if (!within(peak, 0, limits::kMaxRadiance) &&
+      (j.contains("intensity") || j.contains("color") || j.contains("exposure")))
+    r_.error(p + (j.contains("intensity")  ? "/intensity"
+                  : j.contains("exposure") ? "/exposure"
+                                           : "/color"),
+             "the light's " + what + " (color x intensity x 2^exposure) peaks at " + scene_detail::format_number(peak) +
+                 ", above " + scene_detail::format_number(limits::kMaxRadiance) +
+                 " (path weights multiply it and must stay finite in single precision)");
   parse_light_shape(j, p, l);
 }
 
 void ShotParser::parse_light_shape(const Json& j, const std::string& p, LightDesc& l) {
-  auto nonzero = [&](const Json& v, const std::string& k, Vec3& out, const char* what) {
-    Vec3 t;
-    if (!r_.read_vec3(v, k, t)) return;
-    if (length(t) == 0)
-      r_.error(k, std::string(what) + " has zero length");
-    else
-      out = t;
-  };
   switch (l.type) {
-    case LightType::Quad: {
-      opt(j, p, "corner", [&](const Json& v, const std::string& k) { r_.read_vec3(v, k, l.corner); });
-      size_t before = r_.error_count();
-      opt(j, p, "edge_u", [&](const Json& v, const std::string& k) { nonzero(v, k, l.edge_u, "edge_u"); });
-      opt(j, p, "edge_v", [&](const Json& v, const std::string& k) { nonzero(v, k, l.edge_v, "edge_v"); });
-      if (r_.error_count() == before &&
-          length(cross(l.edge_u, l.edge_v)) <= 1e-6f * length(l.edge_u) * length(l.edge_v))
-        r_.error(p, "edge_u and edge_v are parallel: the quad has no area");
+    case LightType::Quad:
+      opt(j, p, "corner", [&](const Json& v, const std::string& k) { r_.read_position(v, k, l.corner); });
+      parse_quad_edges(j, p, l);
       opt(j, p, "two_sided", [&](const Json& v, const std::string& k) { r_.read_bool(v, k, l.two_sided); });
       break;
-    }
     case LightType::Sphere:
-      opt(j, p, "center", [&](const Json& v, const std::string& k) { r_.read_vec3(v, k, l.center); });
-      opt(j, p, "radius", [&](const Json& v, const std::string& k) { r_.read_float(v, k, l.radius, Range::above(0)); });
+      opt(j, p, "center", [&](const Json& v, const std::string& k) { r_.read_position(v, k, l.center); });
+      opt(j, p, "radius", [&](const Json& v, const std::string& k) {
+        r_.read_float(v, k, l.radius, v.is_number() && v.get<double>() <= 0 ? Range::above(0) : Range::length());
+      });
       break;
     case LightType::Distant:
-      opt(j, p, "direction", [&](const Json& v, const std::string& k) { nonzero(v, k, l.direction, "direction"); });
+      opt(j, p, "direction",
+          [&](const Json& v, const std::string& k) { r_.read_direction(v, k, l.direction, "direction"); });
       l.direction = normalize(l.direction);
       opt(j, p, "angle", [&](const Json& v, const std::string& k) {
         r_.read_float(v, k, l.angle_degrees, Range{0, 180, false, true});
@@ -428,9 +467,55 @@ void ShotParser::parse_light_shape(const Json& j, const std::string& p, LightDes
     case LightType::Environment:
       opt(j, p, "map",
           [&](const Json& v, const std::string& k) { r_.read_existing_file(v, k, l.map, "environment map"); });
-      opt(j, p, "rotation", [&](const Json& v, const std::string& k) { r_.read_float(v, k, l.rotation_degrees); });
+      opt(j, p, "rotation",
+          [&](const Json& v, const std::string& k) { r_.read_float(v, k, l.rotation_degrees, degrees_range()); });
       break;
   }
+}
+
+void ShotParser::parse_quad_edges(const Json& j, const std::string& p, LightDesc& l) {
+  // The edges in double precision: a float cross product of long edges overflows and one
+  // of short edges underflows, and either would read as "parallel".
+  double e[2][3] = {{l.edge_u.x, l.edge_u.y, l.edge_u.z}, {l.edge_v.x, l.edge_v.y, l.edge_v.z}};
+  bool ok = true;
+  for (int i = 0; i < 2; ++i) {
+    const char* key = i == 0 ? "edge_u" : "edge_v";
+    opt(j, p, key, [&](const Json& v, const std::string& k) {
+      std::vector<double> d;
+      if (!r_.read_numbers(v, k, 3, d)) {
+        ok = false;
+        return;
+      }
+      double len = std::hypot(d[0], d[1], d[2]);
+      if (len == 0) {
+        r_.error(k, std::string(key) + " has zero length");
+        ok = false;
+      } else if (!Range::length().contains(len)) {
+        r_.error(k, std::string(key) + " has length " + scene_detail::format_number(len) + ", which must be " +
+                        Range::length().describe() + " (" + Range::length().why + ")");
+        ok = false;
+      } else {
+        std::copy(d.begin(), d.end(), e[i]);
+      }
+    });
+  }
+  if (!ok) return;
+  double n[3] = {e[0][1] * e[1][2] - e[0][2] * e[1][1], e[0][2] * e[1][0] - e[0][0] * e[1][2],
+                 e[0][0] * e[1][1] - e[0][1] * e[1][0]};
+  double area = std::hypot(n[0], n[1], n[2]);
+  double lu = std::hypot(e[0][0], e[0][1], e[0][2]), lv = std::hypot(e[1][0], e[1][1], e[1][2]);
+  if (area <= 1e-6 * lu * lv) {
+    r_.error(p, "edge_u and edge_v are parallel: the quad has no area");
+    return;
+  }
+  if (area < limits::kMinLength * limits::kMinLength) {
+    r_.error(p, "the quad's area " + scene_detail::format_number(area) + " is below " +
+                    scene_detail::format_number(limits::kMinLength * limits::kMinLength) +
+                    ", the smallest Dermis can sample in single precision");
+    return;
+  }
+  l.edge_u = Vec3(float(e[0][0]), float(e[0][1]), float(e[0][2]));
+  l.edge_v = Vec3(float(e[1][0]), float(e[1][1]), float(e[1][2]));
 }
 
 // ---- materials ----------------------------------------------------------------------
@@ -498,7 +583,9 @@ void ShotParser::parse_checker(const Json& j, const std::string& p, MaterialDesc
   if (!c || !r_.expect_object(*c, q)) return;
   r_.check_keys(*c, q, {"scale", "colors"}, "a checker");
   CheckerDesc ch;
-  opt(*c, q, "scale", [&](const Json& v, const std::string& k) { r_.read_float(v, k, ch.scale, Range::above(0)); });
+  opt(*c, q, "scale", [&](const Json& v, const std::string& k) {
+    r_.read_float(v, k, ch.scale, Range{0, limits::kMaxCheckerScale, true, false});
+  });
   opt(*c, q, "colors", [&](const Json& v, const std::string& k) {
     if (!v.is_array() || v.size() != 2) {
       r_.error(k, "expected two colours, got " + scene_detail::describe_value(v));
@@ -549,9 +636,44 @@ void ShotParser::parse_subsurface(const Json& j, const std::string& p, MaterialD
   choice("probe_hits", {"all", "one"}, "probe_hits", [&](int t) { ss.all_hits = t == 0; });
   choice("lobe_sampling", {"mis", "widest"}, "lobe_sampling", [&](int t) { ss.lobes_mis = t == 0; });
   choice("mis", {"balance", "power"}, "MIS heuristic", [&](int t) { ss.power_heuristic = t == 1; });
-  opt(j, p, "diffuse_depth",
-      [&](const Json& v, const std::string& k) { r_.read_int(v, k, ss.diffuse_depth, Range::at_least(0)); });
+  opt(j, p, "diffuse_depth", [&](const Json& v, const std::string& k) {
+    r_.read_int(v, k, ss.diffuse_depth, Range::closed(0, limits::kMaxDepth));
+  });
   opt(j, p, "sss_set", [&](const Json& v, const std::string& k) { r_.read_string(v, k, ss.set); });
+  check_scatter_distances(j, p, m);
+}
+
+void ShotParser::check_scatter_distances(const Json& j, const std::string& p, const MaterialDesc& m) {
+  const SubsurfaceDesc& ss = m.subsurface;
+  // why: the profile is built from radius x scale in single precision; its densities go
+  // as 1 / r^2 and its probes are traced as rays, so the product must be a length.
+  auto check = [&](const Rgb& radius, const std::string& radius_ptr, const char* what) {
+    for (int c = 0; c < 3; ++c) {
+      double d = double(radius[c]) * ss.scale;
+      if (within(d, limits::kMinLength, limits::kMaxCoordinate)) continue;
+      std::string where = j.contains("scale") ? p + "/scale" : radius_ptr;
+      r_.error(where, std::string(what) + " x scale is " + scene_detail::format_number(d) + " in channel " + "RGB"[c] +
+                          ", outside " + Range::length().describe().substr(3) +
+                          ", the scatter distances Dermis represents");
+      return;
+    }
+  };
+  if (ss.profile != SubsurfaceDesc::Profile::Lobes) {
+    check(ss.radius, p + "/radius", "radius");
+    return;
+  }
+  for (size_t i = 0; i < ss.lobes.size(); ++i)
+    check(ss.lobes[i].radius, p + "/profile/" + std::to_string(i) + "/radius", "the lobe's radius");
+  // why: a channel whose lobes all weigh 0 has no profile and would render black.
+  for (int c = 0; c < 3; ++c) {
+    double w = 0;
+    for (const ProfileLobeDesc& l : ss.lobes) w += l.weight[c];
+    if (w <= 0 && m.albedo[c] > 0) {
+      r_.error(p + "/profile", std::string("no lobe has a positive weight in channel ") + "RGB"[c] +
+                                   ", whose albedo is not 0 (it would render black)");
+      return;
+    }
+  }
 }
 
 void ShotParser::parse_profile_lobes(const Json& j, const std::string& p, SubsurfaceDesc& ss) {
@@ -728,7 +850,7 @@ bool ShotParser::parse_key(const Json& j, const std::string& p, TransformKey& ke
   if (!r_.expect_object(j, p)) return false;
   size_t before = r_.error_count();
   std::string q;
-  if (const Json* v = r_.required(j, p, "frame", q)) r_.read_float(*v, q, key.time);
+  if (const Json* v = r_.required(j, p, "frame", q)) r_.read_float(*v, q, key.time, frame_range());
   Transform t;
   if (camera && j.contains("look_at")) {
     r_.check_keys(j, p, {"frame", "look_at"}, "a camera key with look_at");
@@ -743,8 +865,15 @@ bool ShotParser::parse_key(const Json& j, const std::string& p, TransformKey& ke
     rest.erase("frame");
     std::vector<std::string> allowed = kTransformKeys;
     allowed.push_back("frame");
-    if (camera) allowed.push_back("look_at");
-    r_.check_keys(j, p, allowed, camera ? "a camera key" : "a key");
+    if (camera) {
+      // why: the camera's rays, its depth AOV and the EXR camera matrices assume a rigid
+      // camera-to-world; a scaled camera would disagree with its own metadata.
+      allowed.erase(std::find(allowed.begin(), allowed.end(), "scale"));
+      allowed.push_back("look_at");
+    }
+    r_.check_keys(j, p, allowed, camera ? "a camera key" : "a key",
+                  camera ? std::vector<std::string>{"scale"} : std::vector<std::string>{},
+                  "a camera is rigid: it takes translate, rotate, euler, quaternion, matrix or look_at, never a scale");
     if (r_.error_count() != before) return false;
     parse_transform(rest, p, t);
   }
@@ -753,6 +882,14 @@ bool ShotParser::parse_key(const Json& j, const std::string& p, TransformKey& ke
     r_.error(p,
              "a keyframed transform must be scale, rotation and translation (no shear or mirroring): it is "
              "interpolated as such");
+    return false;
+  }
+  const Vec3& sc = key.value.scale;
+  if (camera && (std::abs(sc.x - 1) > 1e-3f || std::abs(sc.y - 1) > 1e-3f || std::abs(sc.z - 1) > 1e-3f)) {
+    r_.error(p + (j.contains("matrix") ? "/matrix" : ""),
+             "a camera key must be a rotation plus a translation (no scale): its matrix scales by [" +
+                 scene_detail::format_number(sc.x) + ", " + scene_detail::format_number(sc.y) + ", " +
+                 scene_detail::format_number(sc.z) + "]");
     return false;
   }
   return true;
@@ -793,21 +930,23 @@ bool ShotParser::parse_transform(const Json& j, const std::string& p, Transform&
   size_t before = r_.error_count();
   Vec3 t{0, 0, 0}, s{1, 1, 1};
   Transform rot;
-  opt(j, p, "translate", [&](const Json& v, const std::string& k) { r_.read_vec3(v, k, t); });
+  opt(j, p, "translate", [&](const Json& v, const std::string& k) { r_.read_position(v, k, t); });
   opt(j, p, "rotate", [&](const Json& v, const std::string& k) { parse_rotations(v, k, rot); });
   opt(j, p, "euler", [&](const Json& v, const std::string& k) {
     Vec3 e;
-    if (r_.read_vec3(v, k, e))
+    if (r_.read_vec3(v, k, e, degrees_range()))
       rot = Transform(quat_to_matrix(quat_from_euler_xyz(e)), transpose(quat_to_matrix(quat_from_euler_xyz(e))));
   });
   opt(j, p, "quaternion", [&](const Json& v, const std::string& k) {
     std::vector<double> q;
     if (!r_.read_numbers(v, k, 4, q)) return;
-    Quat qu{float(q[0]), float(q[1]), float(q[2]), float(q[3])};
-    if (!(dot(qu, qu) > 1e-12f)) {
-      r_.error(k, "quaternion [w, x, y, z] must not be zero");
+    // why double: the float norm of large components overflows, of small ones underflows.
+    double len = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!(len > 1e-6)) {
+      r_.error(k, "quaternion [w, x, y, z] must not be zero (its length is " + scene_detail::format_number(len) + ")");
       return;
     }
+    Quat qu{float(q[0] / len), float(q[1] / len), float(q[2] / len), float(q[3] / len)};
     Mat4 m = quat_to_matrix(normalize(qu));
     rot = Transform(m, transpose(m));
   });
@@ -821,7 +960,17 @@ bool ShotParser::parse_transform(const Json& j, const std::string& p, Transform&
     if (s.x == 0 || s.y == 0 || s.z == 0) {
       r_.error(k, "scale must not be zero (the transform would not be invertible)");
       s = Vec3(1);
+      return;
     }
+    for (int i = 0; i < 3; ++i)
+      if (!within(std::abs(s[i]), limits::kMinLength, limits::kMaxScale)) {
+        r_.error(v.is_number() ? k : k + "/" + std::to_string(i),
+                 "|scale| must be in [" + scene_detail::format_number(limits::kMinLength) + ", " +
+                     scene_detail::format_number(limits::kMaxScale) + "] (the scale factors Dermis represents), got " +
+                     scene_detail::format_number(s[i]));
+        s = Vec3(1);
+        return;
+      }
   });
   if (r_.error_count() != before) return false;
   out = Transform::translate(t) * rot * Transform::scale(s);  // scale, then rotate, then translate
@@ -845,12 +994,20 @@ bool ShotParser::parse_rotations(const Json& j, const std::string& p, Transform&
       ok = false;
       continue;
     }
-    Vec3 axis{float(d[1]), float(d[2]), float(d[3])};
-    if (length(axis) == 0) {
+    if (!degrees_range().contains(d[0])) {
+      r_.error(q + "/0",
+               "angle must be " + degrees_range().describe() + " (" + degrees_range().why + "), got " + rj[0].dump());
+      ok = false;
+      continue;
+    }
+    // why double: a tiny axis such as [1e-30, 0, 0] is still an axis.
+    double len = std::hypot(d[1], d[2], d[3]);
+    if (!(len > 0)) {
       r_.error(q, "rotation axis must not be zero");
       ok = false;
       continue;
     }
+    Vec3 axis{float(d[1] / len), float(d[2] / len), float(d[3] / len)};
     r = Transform::rotate(float(d[0]), axis) * r;  // why: listed rotations apply first to last
   }
   if (ok) out = r;
@@ -897,9 +1054,27 @@ std::vector<ErrorEntry> in_file_order(std::vector<ErrorEntry> entries, const Jso
   return entries;
 }
 
+std::string too_large(uintmax_t bytes) {
+  return "shot file is " + std::to_string(bytes) + " bytes, more than the " +
+         std::to_string(limits::kMaxShotBytes >> 20) +
+         " MiB a shot file may have (meshes and images are separate files)";
+}
+
+/// At most kMaxReported errors, then one line saying how many more there are: a file of a
+/// million bad keys must not print a million lines.
+std::vector<ErrorEntry> capped(std::vector<ErrorEntry> entries, const std::string& path) {
+  constexpr size_t kMaxReported = 100;
+  if (entries.size() <= kMaxReported) return entries;
+  size_t more = entries.size() - kMaxReported;
+  entries.resize(kMaxReported);
+  entries.push_back({path, "", "and " + std::to_string(more) + " more errors"});
+  return entries;
+}
+
 }  // namespace
 
 Shot parse_shot(const std::string& text, const std::string& path) {
+  if (text.size() > limits::kMaxShotBytes) throw Error(path, "", too_large(text.size()));
   ErrorList errors;
   Shot shot;
   shot.path = path;
@@ -910,7 +1085,7 @@ Shot parse_shot(const std::string& text, const std::string& path) {
     try {
       errors.throw_if_any();
     } catch (const Error& e) {
-      throw Error(in_file_order(e.entries(), *root));
+      throw Error(capped(in_file_order(e.entries(), *root), path));
     }
   }
   errors.throw_if_any();
@@ -919,8 +1094,14 @@ Shot parse_shot(const std::string& text, const std::string& path) {
 
 Shot load_shot(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(path, "", "cannot open shot file: no such file");
-  if (std::filesystem::is_directory(path, ec)) throw Error(path, "", "cannot open shot file: it is a directory");
+  std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) throw Error(path, "", "cannot open shot file: no such file");
+  if (std::filesystem::is_directory(st)) throw Error(path, "", "cannot open shot file: it is a directory");
+  // why: reading a FIFO, socket or terminal blocks until some other process writes to it.
+  if (!std::filesystem::is_regular_file(st))
+    throw Error(path, "", "cannot open shot file: it is not a regular file (a pipe, socket or device)");
+  if (uintmax_t size = std::filesystem::file_size(path, ec); !ec && size > limits::kMaxShotBytes)
+    throw Error(path, "", too_large(size));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, "", std::string("cannot open shot file: ") + std::strerror(errno));
   std::ostringstream ss;

@@ -182,8 +182,8 @@ TEST(ShotErrors, OutOfRangeValues) {
       {R"("render": {"spp": 0})", "/render/spp", "must be >= 1, got 0"},
       {R"("render": {"resolution": [0, 64]})", "/render/resolution/0", "must be in [1, 65536], got 0"},
       {R"("render": {"resolution": [64, 100000]})", "/render/resolution/1", "must be in [1, 65536], got 100000"},
-      {R"("render": {"max_depth": 0})", "/render/max_depth", "must be >= 1"},
-      {R"("render": {"rr_depth": -1})", "/render/rr_depth", "must be >= 0"},
+      {R"("render": {"max_depth": 0})", "/render/max_depth", "must be in [1, 1024]"},
+      {R"("render": {"rr_depth": -1})", "/render/rr_depth", "must be in [0, 1024]"},
       {R"("render": {"seed": -1})", "/render/seed", "must be >= 0"},
       {R"("render": {"fps": 0})", "/render/fps", "must be > 0"},
       {R"("render": {"filter": {"width": 0}})", "/render/filter/width", "must be in (0, 16]"},
@@ -259,7 +259,19 @@ TEST(ShotErrors, DegenerateLookAt) {
   expect_error(shot(R"("camera": {"look_at": {"eye": [1, 1, 1], "target": [1, 1, 1]}})"), "/camera/look_at",
                "eye and target are the same point");
   expect_error(shot(R"("camera": {"look_at": {"eye": [0, 5, 0], "target": [0, 0, 0]}})"), "/camera/look_at/up",
-               "up is zero or parallel to the view direction");
+               "up is parallel to the view direction");
+  expect_error(shot(R"("camera": {"look_at": {"eye": [0, 5, 0], "target": [0, 0, 0], "up": [0, 0, 0]}})"),
+               "/camera/look_at/up", "up has zero length");
+  // Far from the origin the float square of the distance overflows; in double it does not,
+  // so the real cause is named (the eye is beyond the coordinate limit), not "parallel".
+  expect_error(shot(R"("camera": {"look_at": {"eye": [0, 0, 1e30], "target": [0, 0, 0]}})"), "/camera/look_at/eye/2",
+               "must be in [-1e+12, 1e+12] (the largest coordinate Dermis traces)");
+  // Close but distinct points are not "the same point".
+  expect_error(shot(R"("camera": {"look_at": {"eye": [0, 0, 1e-30], "target": [0, 0, 0]}})"), "/camera/look_at",
+               "eye and target are 1e-30 apart, closer than the smallest length");
+  // A tiny but non-zero up is a direction.
+  EXPECT_NO_THROW(
+      test::parse(shot(R"("camera": {"look_at": {"eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 1e-30, 0]}})")));
 }
 
 TEST(ShotErrors, EitherOrKeys) {
