@@ -17,3 +17,5 @@ set(DERMIS_TEST_MODULES "core;geometry;subdiv;shading;bssrdf;scene;render;io;app
 foreach(m IN LISTS DERMIS_TEST_MODULES)
   add_subdirectory(${m})
 endforeach()
+# The fuzz targets' corpora, replayed (or, with DERMIS_FUZZ, the libFuzzer binaries).
+add_subdirectory(fuzz)

@@ -231,7 +231,8 @@ Lobe make_lobe(LobeKind kind, float radius, float albedo, BurleyFit fit) {
     case LobeKind::cubic:
       return Lobe::cubic(radius);
     case LobeKind::gaussian:
-      return Lobe::gaussian(radius * radius);
+      // why double: the float square of a radius below 1e-19 underflows to a zero variance.
+      return Lobe::gaussian(float(double(radius) * radius));
     case LobeKind::burley:
       return Lobe::burley(radius / burley_scaling(albedo, fit));
   }

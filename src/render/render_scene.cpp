@@ -4,6 +4,7 @@
 #include <map>
 
 #include "src/render/motion.h"
+#include "src/render/representable.h"
 
 namespace dermis {
 
@@ -46,7 +47,12 @@ std::unique_ptr<RenderScene> build_render_scene(const Shot& shot, int frame,
     uint32_t id = add_object(rs->accel, o, fm, cache);
     rs->triangle_count += rs->accel.mesh(id).triangle_count();
     rs->mesh_material.push_back(o.material);
-    if (const SubsurfaceMaterial* sm = rs->subsurface(int(id))) rs->accel.set_probe_set(id, sm->set);
+    double reach = object_reach(rs->accel, id);
+    check_object_reach(shot, o, reach);
+    if (const SubsurfaceMaterial* sm = rs->subsurface(int(id))) {
+      check_probe_resolution(shot, o, shot.materials[size_t(o.material)], *sm, reach);
+      rs->accel.set_probe_set(id, sm->set);
+    }
   }
   rs->accel.commit();
   for (const LightDesc& l : shot.lights) {

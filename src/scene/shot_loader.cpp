@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -426,11 +427,11 @@ void ShotParser::parse_light(const Json& j, const std::string& p, LightDesc& l) 
   opt(j, p, "intensity",
       [&](const Json& v, const std::string& k) { r_.read_float(v, k, l.intensity, Range::at_least(0)); });
   double exposure = 0;
-  opt(j, p, "exposure", [&](const Json& v, const std::string& k) {
-    if (r_.read_number(v, k, exposure, Range::closed(-64, 64))) l.intensity = float(l.intensity * std::exp2(exposure));
-  });
+  opt(j, p, "exposure",
+      [&](const Json& v, const std::string& k) { r_.read_number(v, k, exposure, Range::closed(-64, 64)); });
   // why double: colour, intensity and 2^exposure are each in range, their product may not be.
-  double peak = std::max({l.color.r, l.color.g, l.color.b}) * double(l.intensity);
+  double peak = std::max({l.color.r, l.color.g, l.color.b}) * double(l.intensity) * std::exp2(exposure);
+  l.intensity = float(std::min(double(l.intensity) * std::exp2(exposure), double(FLT_MAX)));
   std::string what = l.type == LightType::Distant ? "irradiance" : "radiance";
   if (!within(peak, 0, limits::kMaxRadiance) &&
       (j.contains("intensity") || j.contains("color") || j.contains("exposure")))
