@@ -41,7 +41,7 @@ int run_render(const RenderCommand& cmd) {
     Shot shot = load_shot(cmd.shot);
     apply_overrides(cmd, shot);
     // Validate the colour pipeline before spending time on a render.
-    DisplayTransform display(shot.color);
+    DisplayTransform display(shot.color, shot.path);
     auto load_image = [](const std::string& p) { return read_image(p); };
     // A static shot is built once; an animated one per frame (its geometry at the shutter).
     bool animated = shot_is_animated(shot);

@@ -897,10 +897,15 @@ bool ShotParser::parse_key(const Json& j, const std::string& p, TransformKey& ke
 }
 
 void ShotParser::check_sequence(const std::string& pattern, const std::string& p) {
-  // why: the frames a render needs are those its shutter touches, rounded outwards.
+  // why: the frames a render needs are those its motion interval touches, rounded
+  // outwards: the shutter, or frame +-0.5 when a closed shutter writes motion vectors
+  // (render/motion.cpp's frame_motion).
   const RenderSettings& rs = shot_.render;
-  int first = int(std::floor(float(rs.frame_start) + shot_.camera.shutter_open));
-  int last = int(std::ceil(float(rs.frame_end) + shot_.camera.shutter_close));
+  float open = shot_.camera.shutter_open, close = shot_.camera.shutter_close;
+  bool motion_aov = std::find(rs.aovs.begin(), rs.aovs.end(), "motion") != rs.aovs.end();
+  if (!shot_.camera.has_motion() && motion_aov) open = -0.5f, close = 0.5f;
+  int first = int(std::floor(float(rs.frame_start) + open));
+  int last = int(std::ceil(float(rs.frame_end) + close));
   std::vector<std::string> missing;
   for (int f = first; f <= last; ++f) {
     std::string path = frame_path(pattern, f);

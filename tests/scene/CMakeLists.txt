@@ -11,3 +11,8 @@ find_program(DERMIS_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(DERMIS_PYTHON3 NAMES python3)
 add_test(NAME scene_schema_validates_shots
          COMMAND ${DERMIS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/validate_schema.py --root ${DERMIS_ROOT})
+
+# The bad-input matrix through `dermis render` (tests/scenes/bad/EXPECTED.tsv).
+dermis_add_test(NAME bad_input_test SOURCES bad_input_test.cpp LIBS dermis_core)
+target_compile_definitions(bad_input_test PRIVATE DERMIS_TEST_SCENES="${DERMIS_ROOT}/tests/scenes")
+add_dependencies(bad_input_test dermis)

@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "tests/scene/bad_manifest.h"
 #include "tests/scene/shot_test_util.h"
 
 namespace dermis {
@@ -370,54 +371,37 @@ TEST(ShotErrors, AllErrorsOfAFileAreReportedTogether) {
 
 // ---- the bad shots the CLI tests run ------------------------------------------------
 
-struct Expected {
-  std::string location, message;
-};
-
-/// tests/scenes/bad/EXPECTED.tsv: file, location, message fragment; one line per error.
-std::map<std::string, std::vector<Expected>> read_manifest() {
-  std::map<std::string, std::vector<Expected>> m;
-  std::ifstream in(kScenes + "/bad/EXPECTED.tsv");
-  EXPECT_TRUE(in) << "missing tests/scenes/bad/EXPECTED.tsv";
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::stringstream ss(line);
-    std::string file, loc, msg;
-    std::getline(ss, file, '\t');
-    std::getline(ss, loc, '\t');
-    std::getline(ss, msg);
-    m[file].push_back({loc, msg});
-  }
-  return m;
-}
-
+/// tests/scenes/bad/EXPECTED.tsv (tests/scene/bad_manifest.h): the loader reports exactly
+/// the load-stage lines of each file, in order, and accepts the files whose lines are all
+/// found later by `dermis render` (bad_input_test checks those).
 TEST(BadShots, EachGivesExactlyTheErrorsOfTheManifest) {
-  auto manifest = read_manifest();
+  const std::string dir = kScenes + "/bad";
+  std::map<std::string, std::vector<test::BadRow>> manifest;
+  for (test::BadRow& r : test::read_bad_manifest(dir)) manifest[r.file].push_back(r);
   int files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(kScenes + "/bad")) {
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
     ++files;
     std::string name = entry.path().filename().string();
     SCOPED_TRACE(name);
     ASSERT_TRUE(manifest.count(name)) << name << " is not listed in EXPECTED.tsv";
-    const std::vector<Expected>& want = manifest[name];
+    std::vector<test::BadRow> want;
+    for (const test::BadRow& r : manifest[name])
+      if (!r.render) want.push_back(r);
     std::string path = entry.path().string();
     try {
       load_shot(path);
-      ADD_FAILURE() << name << " loaded without error";
+      EXPECT_TRUE(want.empty()) << name << " loaded without error";
     } catch (const Error& e) {
       ASSERT_EQ(e.entries().size(), want.size()) << e.what();
-      for (size_t i = 0; i < want.size(); ++i) {
-        EXPECT_EQ(e.entries()[i].file, path);
-        EXPECT_EQ(e.entries()[i].location, want[i].location) << e.what();
-        EXPECT_NE(e.entries()[i].message.find(want[i].message), std::string::npos)
-            << e.entries()[i].format() << "\nwanted: " << want[i].message;
-      }
+      for (size_t i = 0; i < want.size(); ++i)
+        EXPECT_TRUE(test::matches(e.entries()[i].format(), want[i], path, dir))
+            << e.entries()[i].format() << "\nwanted (EXPECTED.tsv:" << want[i].line
+            << "): " << test::expected_prefix(want[i], path, dir) << "..." << want[i].message;
     }
     manifest.erase(name);
   }
-  EXPECT_GE(files, 10);
+  EXPECT_GE(files, 60);
   for (const auto& [name, _] : manifest) ADD_FAILURE() << "EXPECTED.tsv lists " << name << ", which does not exist";
 }
 
