@@ -84,25 +84,8 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_NE(missing.err.find("/nonexistent/shot.json"), std::string::npos);
 }
 
-TEST(Cli, BadShotsExitTwoNamingFileAndPointerAndWriteNothing) {
-  fs::path bad = fs::path(src()) / "tests/scenes/bad";
-  ASSERT_TRUE(fs::is_directory(bad));
-  int n = 0;
-  for (const auto& e : fs::directory_iterator(bad)) {
-    if (e.path().extension() != ".json") continue;
-    ++n;
-    fs::path out = scratch("bad");
-    CliResult r = run("render " + e.path().string() + " -o " + (out / "f.####.exr").string() + " --quiet");
-    EXPECT_EQ(r.code, 2) << e.path() << "\n" << r.err;
-    EXPECT_NE(r.err.find(e.path().filename().string()), std::string::npos) << e.path() << ": " << r.err;
-    // A JSON pointer (": /...") or a line:col location.
-    bool located = r.err.find(": /") != std::string::npos || r.err.find(".json:") != std::string::npos;
-    EXPECT_TRUE(located) << e.path() << ": " << r.err;
-    EXPECT_TRUE(fs::is_empty(out)) << e.path() << " wrote output";
-    fs::remove_all(out);
-  }
-  EXPECT_GE(n, 8);
-}
+// Every bad shot through the command line (exit 2, each error, nothing written):
+// tests/scene/bad_input_test.cpp, over tests/scenes/bad/EXPECTED.tsv.
 
 std::string small_render(const fs::path& out, const std::string& extra) {
   std::string shot = src() + "/examples/01_demo/shot.json";

@@ -24,6 +24,38 @@ LOADER_ONLY = {
     "missing_mesh.json",
     "singular_matrix.json",
     "keys_out_of_order.json",  # ordering between array items
+    # other files: missing, a directory, sequence frames, OCIO names
+    "mesh_is_directory.json",
+    "sequence_missing.json",
+    "sequence_shutter_span.json",
+    "sequence_motion_aov_span.json",
+    "color_config_missing.json",
+    "color_display_unknown.json",
+    "color_view_unknown.json",
+    "color_working_space_unknown.json",
+    # relations between values: equal, parallel or ordered pairs, products, uniqueness
+    "animation_and_transform.json",
+    "camera_eye_is_target.json",
+    "camera_up_parallel.json",
+    "camera_shutter_reversed.json",
+    "camera_matrix_scaled.json",
+    "camera_key_matrix_scale.json",
+    "frames_reversed.json",
+    "key_shear.json",
+    "duplicate_light_name.json",
+    "duplicate_object_name.json",
+    "two_environments.json",
+    "light_radiance_overflow.json",
+    "quad_parallel_edges.json",
+    "quad_tiny_area.json",
+    "object_quaternion_zero.json",
+    "sss_scale_tiny.json",
+    "sss_radius_huge.json",
+    "sss_lobe_tiny.json",
+    "sss_lobes_weightless.json",
+    # found while the frame is built: the mesh's extent, the profile against its positions
+    "object_reach.json",
+    "sss_probes_too_short.json",
 }
 
 
@@ -37,8 +69,14 @@ def load(path):
             raise ValueError(f"duplicate key(s) {dup}")
         return dict(pairs)
 
+    def finite(text):
+        v = float(text)
+        if v in (float("inf"), float("-inf")):
+            raise ValueError(f"number overflow parsing '{text}'")
+        return v
+
     with open(path, encoding="utf-8") as f:
-        return json.load(f, object_pairs_hook=no_duplicates)
+        return json.load(f, object_pairs_hook=no_duplicates, parse_float=finite)
 
 
 def pointer(error):
@@ -49,8 +87,8 @@ def problems(validator, path):
     """Schema (or parse) errors of one file, as 'pointer: message' strings."""
     try:
         doc = load(path)
-    except (ValueError, json.JSONDecodeError) as e:
-        return [f"not loadable: {e}"]
+    except (ValueError, RecursionError) as e:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+        return [f"not loadable: {type(e).__name__}: {str(e)[:100]}"]
     return [f"{pointer(e)}: {e.message}" for e in sorted(validator.iter_errors(doc), key=lambda e: list(e.path))]
 
 
