@@ -58,20 +58,22 @@ void check_object_reach(const Shot& shot, const ObjectDesc& o, double reach) {
                          : " (check the mesh's units)"));
 }
 
-void check_probe_resolution(const Shot& shot, const ObjectDesc& o, const MaterialDesc& desc,
-                            const SubsurfaceMaterial& m, double reach) {
+void check_probe_resolution(const Shot& shot, const ObjectDesc& o, const MaterialDesc& desc, const Material& m,
+                            double reach) {
+  if (!m.is_subsurface() || !m.subsurface.scale.is_constant()) return;
+  RgbProfile profile = m.profile_at(TextureContext{}, m.albedo.value);
   double shortest = std::numeric_limits<double>::infinity();
   int channel = -1;
   for (int c = 0; c < 3; ++c) {
-    if (!m.profile.active(c)) continue;
-    for (const WeightedLobe& l : m.profile.channels[size_t(c)].lobes)
+    if (!profile.active(c)) continue;
+    for (const WeightedLobe& l : profile.channels[size_t(c)].lobes)
       if (l.lobe.rmax() < shortest) shortest = l.lobe.rmax(), channel = c;
   }
   if (channel < 0) return;
   // why 2^-23: the spacing of floats just below `reach` (the unit roundoff of a position).
   double step = std::max(reach, 1e-30) * std::ldexp(1.0, -23);
   if (shortest >= kMinProbeUlps * step) return;
-  throw Error(shot.path, desc.location + (desc.subsurface.profile == SubsurfaceDesc::Profile::Lobes ? "/profile" : ""),
+  throw Error(shot.path, desc.location,
               "material '" + desc.name + "': its subsurface profile reaches only " + number(shortest) + " in channel " +
                   "RGB"[channel] + ", too short for single-precision probes on object '" + o.name +
                   "', which lies up to " + number(reach) + " from the origin (positions there are resolved to " +

@@ -8,7 +8,7 @@
 #include <cstdint>
 
 #include "geometry/accel.h"
-#include "src/render/subsurface.h"
+#include "shading/material/material.h"
 #include "src/scene/shot.h"
 
 namespace dermis {
@@ -24,9 +24,10 @@ void check_object_reach(const Shot& shot, const ObjectDesc& o, double reach);
 /// Throws when the shortest lobe of an active channel of `m`'s profile spans fewer than
 /// kMinProbeUlps float steps of the coordinates at distance `reach` from the origin:
 /// probes shorter than that land on the entry point's own rounding grid and miss the
-/// surface (the render would silently lose the subsurface light).
-void check_probe_resolution(const Shot& shot, const ObjectDesc& o, const MaterialDesc& desc,
-                            const SubsurfaceMaterial& m, double reach);
+/// surface (the render would silently lose the subsurface light). A painted scale is
+/// only known per shading point and is not checked here.
+void check_probe_resolution(const Shot& shot, const ObjectDesc& o, const MaterialDesc& desc, const Material& m,
+                            double reach);
 
 /// Float steps a profile's shortest lobe must span: at 128 steps (scale 1e-5 on a unit
 /// sphere) renders match the diffuse limit; at 16 they lose a few per cent of the light.

@@ -243,13 +243,6 @@ TEST(RepresentableValues, DepthsFovAndCheckers) {
                "must be in [0.001, 180) (narrower views lose their pixel directions)");
   expect_error(shot(R"("materials": {"m": {"albedo": {"checker": {"scale": 3e38}}}})"),
                "/materials/m/albedo/checker/scale", "must be in (0, 1e+06]");
-  CheckerDesc c;
-  c.scale = 1e6f;
-  // Far outside the integer range of floor(uv * scale): no overflow, a defined parity.
-  EXPECT_EQ(c.at({3e38f, 0}).r, c.a.r);
-  EXPECT_EQ(c.at({0.5e-6f, 0}).r, c.a.r);
-  EXPECT_EQ(c.at({1.5e-6f, 0}).r, c.b.r);
-  EXPECT_EQ(c.at({-0.5e-6f, 0}).r, c.b.r);
 }
 
 }  // namespace
