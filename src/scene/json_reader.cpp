@@ -47,6 +47,7 @@ struct PointerTracker {
   };
   std::vector<Frame> stack;
   std::vector<std::pair<std::string, std::string>> duplicates;  // pointer, key
+  size_t more_duplicates = 0;
 
   std::string child_ptr() const {
     if (stack.empty()) return "";
@@ -75,8 +76,13 @@ struct PointerTracker {
       case E::key:
         if (!stack.empty()) {
           stack.back().key = parsed.get<std::string>();
-          if (!stack.back().keys.insert(stack.back().key).second)
-            duplicates.emplace_back(child_ptr(), stack.back().key);
+          if (!stack.back().keys.insert(stack.back().key).second) {
+            // why a cap: each entry holds a pointer that may be long; count the others.
+            if (duplicates.size() < 100)
+              duplicates.emplace_back(child_ptr(), stack.back().key);
+            else
+              ++more_duplicates;
+          }
         }
         break;
       case E::value:
@@ -115,11 +121,13 @@ std::string join(const std::vector<std::string>& names) {
 }
 
 /// One linear pass over the raw text, before parsing: refuses nesting deeper than
-/// kMaxJsonDepth and strings longer than kMaxStringBytes at the line:col where the limit is
-/// crossed. Brackets inside strings do not count; a malformed file passes on to the parser,
-/// which reports it.
+/// kMaxJsonDepth, objects of more than kMaxObjectMembers members and strings longer than
+/// kMaxStringBytes at the line:col where the limit is crossed. Brackets and commas inside
+/// strings do not count; a malformed file passes on to the parser, which reports it.
 bool check_limits(std::string_view text, const std::string& file, ErrorList& errors) {
   int depth = 0;
+  // Per open bracket: whether it is an object, and its members so far (commas + 1).
+  std::vector<std::pair<bool, int>> open;
   bool in_string = false, escaped = false;
   size_t string_start = 0;
   for (size_t i = 0; i < text.size(); ++i) {
@@ -149,8 +157,15 @@ bool check_limits(std::string_view text, const std::string& file, ErrorList& err
                        " levels (the deepest allowed)");
         return false;
       }
+      open.emplace_back(c == '{', 1);
     } else if (c == ']' || c == '}') {
       --depth;
+      if (!open.empty()) open.pop_back();
+    } else if (c == ',' && !open.empty() && open.back().first && ++open.back().second > limits::kMaxObjectMembers) {
+      errors.add(
+          file, line_col(text, i + 1),
+          "an object with more than " + std::to_string(limits::kMaxObjectMembers) + " members (the most allowed)");
+      return false;
     }
   }
   return true;
@@ -165,6 +180,8 @@ std::optional<Json> parse_json(std::string_view text, const std::string& file, E
     Json j = Json::parse(text, [&](int, Json::parse_event_t e, Json& parsed) { return tracker.on_event(e, parsed); });
     for (const auto& [p, key] : tracker.duplicates)
       errors.add(file, p, "duplicate key \"" + key + "\" (the last one would silently win)");
+    if (tracker.more_duplicates)
+      errors.add(file, "", "and " + std::to_string(tracker.more_duplicates) + " more duplicate keys");
     return j;
   } catch (const Json::parse_error& e) {
     errors.add(file, line_col(text, e.byte), parse_message(e.what()));

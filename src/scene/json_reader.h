@@ -71,8 +71,18 @@ class Reader {
   Reader(std::string file, std::filesystem::path base_dir, ErrorList& errors)
       : file_(std::move(file)), base_dir_(std::move(base_dir)), errors_(errors) {}
 
-  void error(const std::string& ptr, std::string message) { errors_.add(file_, ptr, std::move(message)); }
-  size_t error_count() const { return errors_.size(); }
+  /// Collects at most kMaxCollected errors and counts the rest (a file of a million bad keys
+  /// under a deep pointer must not hold a million copies of it).
+  void error(const std::string& ptr, std::string message) {
+    if (errors_.size() < kMaxCollected)
+      errors_.add(file_, ptr, std::move(message));
+    else
+      ++dropped_;
+  }
+  size_t error_count() const { return errors_.size() + dropped_; }
+  /// Errors found beyond kMaxCollected.
+  size_t dropped() const { return dropped_; }
+  static constexpr size_t kMaxCollected = 1000;
   const std::string& file() const { return file_; }
 
   /// True if `v` is an object; otherwise reports "expected <what>".
@@ -131,6 +141,7 @@ class Reader {
   std::string file_;
   std::filesystem::path base_dir_;
   ErrorList& errors_;
+  size_t dropped_ = 0;
 };
 
 }  // namespace dermis::scene_detail

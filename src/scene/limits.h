@@ -41,6 +41,10 @@ inline constexpr double kMaxCheckerScale = 1e6;
 /// refused before it is parsed, so neither the parser's stack nor the pointer bookkeeping
 /// grows with it.
 inline constexpr int kMaxJsonDepth = 64;
+/// Most members of one JSON object (a materials map, a light's keys): the parser keeps
+/// objects in file order and inserts a member in time linear in the object's size, so an
+/// object of n members costs n^2 / 2 comparisons.
+inline constexpr int kMaxObjectMembers = 1024;
 /// Longest JSON string in bytes (names, paths: PATH_MAX is 4096 on Linux).
 inline constexpr size_t kMaxStringBytes = 4096;
 /// Largest shot file in bytes (meshes and images are separate files).

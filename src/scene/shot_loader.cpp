@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
@@ -1175,31 +1176,77 @@ void ShotParser::parse_color(const Json& j, const std::string& p) {
   opt(j, p, "view", [&](const Json& v, const std::string& k) { r_.read_string(v, k, c.view); });
 }
 
-/// Preorder index of every pointer in the document, to report errors in file order.
-void document_order(const Json& j, const std::string& ptr, std::map<std::string, size_t>& order) {
-  order.emplace(ptr, order.size());
-  if (j.is_object())
-    for (const auto& [k, v] : j.items()) document_order(v, ptr + "/" + scene_detail::pointer_token(k), order);
-  else if (j.is_array())
-    for (size_t i = 0; i < j.size(); ++i) document_order(j[i], ptr + "/" + std::to_string(i), order);
-}
+/// Where `ptr` is in the document, as the position of each step among its siblings (a
+/// key's index in its object, an array index): comparing these paths lexicographically is
+/// comparing file order. The walk stops at the first step that does not exist, so a
+/// missing key sorts with its nearest existing ancestor. Key positions are looked up in a
+/// per-object index built on first use, so the cost is linear in the errors' pointers, not
+/// in the document.
+class FileOrder {
+ public:
+  explicit FileOrder(const Json& root) : root_(root) {}
+  std::vector<size_t> path(const std::string& ptr) {
+    std::vector<size_t> out;
+    const Json* node = &root_;
+    size_t at = 0;
+    while (at < ptr.size() && ptr[at] == '/') {
+      size_t end = ptr.find('/', at + 1);
+      std::string token = unescape(ptr.substr(at + 1, (end == std::string::npos ? ptr.size() : end) - at - 1));
+      at = end == std::string::npos ? ptr.size() : end;
+      if (node->is_object()) {
+        const auto& keys = index(*node);
+        auto it = keys.find(token);
+        if (it == keys.end()) break;
+        out.push_back(it->second);
+        node = &(*node)[token];
+      } else if (node->is_array()) {
+        size_t k = 0;
+        auto [p, ec] = std::from_chars(token.data(), token.data() + token.size(), k);
+        if (ec != std::errc() || p != token.data() + token.size() || k >= node->size()) break;
+        out.push_back(k);
+        node = &(*node)[k];
+      } else {
+        break;
+      }
+    }
+    return out;
+  }
+
+ private:
+  static std::string unescape(const std::string& t) {
+    std::string s;
+    for (size_t i = 0; i < t.size(); ++i) {
+      if (t[i] == '~' && i + 1 < t.size() && (t[i + 1] == '0' || t[i + 1] == '1')) {
+        s += t[i + 1] == '0' ? '~' : '/';
+        ++i;
+      } else {
+        s += t[i];
+      }
+    }
+    return s;
+  }
+  const std::map<std::string, size_t>& index(const Json& object) {
+    auto [it, fresh] = keys_.try_emplace(&object);
+    if (fresh) {
+      size_t k = 0;
+      for (const auto& item : object.items()) it->second.emplace(item.key(), k++);
+    }
+    return it->second;
+  }
+  const Json& root_;
+  std::map<const Json*, std::map<std::string, size_t>> keys_;
+};
 
 /// The errors sorted by where they are in the file (the loader finds them section by
 /// section); a pointer to a missing key sorts at its nearest existing ancestor.
 std::vector<ErrorEntry> in_file_order(std::vector<ErrorEntry> entries, const Json& root) {
-  std::map<std::string, size_t> order;
-  document_order(root, "", order);
-  auto rank = [&](std::string p) {
-    for (;;) {
-      if (auto it = order.find(p); it != order.end()) return it->second;
-      size_t slash = p.rfind('/');
-      if (slash == std::string::npos) return size_t(0);
-      p.resize(slash);
-    }
-  };
-  std::stable_sort(entries.begin(), entries.end(),
-                   [&](const ErrorEntry& a, const ErrorEntry& b) { return rank(a.location) < rank(b.location); });
-  return entries;
+  FileOrder order(root);
+  std::vector<std::pair<std::vector<size_t>, size_t>> keyed;
+  for (size_t i = 0; i < entries.size(); ++i) keyed.emplace_back(order.path(entries[i].location), i);
+  std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<ErrorEntry> sorted;
+  for (const auto& [_, i] : keyed) sorted.push_back(std::move(entries[i]));
+  return sorted;
 }
 
 std::string too_large(uintmax_t bytes) {
@@ -1210,11 +1257,11 @@ std::string too_large(uintmax_t bytes) {
 
 /// At most kMaxReported errors, then one line saying how many more there are: a file of a
 /// million bad keys must not print a million lines.
-std::vector<ErrorEntry> capped(std::vector<ErrorEntry> entries, const std::string& path) {
+std::vector<ErrorEntry> capped(std::vector<ErrorEntry> entries, size_t dropped, const std::string& path) {
   constexpr size_t kMaxReported = 100;
-  if (entries.size() <= kMaxReported) return entries;
-  size_t more = entries.size() - kMaxReported;
-  entries.resize(kMaxReported);
+  if (entries.size() <= kMaxReported && dropped == 0) return entries;
+  size_t more = entries.size() - std::min(entries.size(), kMaxReported) + dropped;
+  entries.resize(std::min(entries.size(), kMaxReported));
   entries.push_back({path, "", "and " + std::to_string(more) + " more errors"});
   return entries;
 }
@@ -1233,7 +1280,7 @@ Shot parse_shot(const std::string& text, const std::string& path) {
     try {
       errors.throw_if_any();
     } catch (const Error& e) {
-      throw Error(capped(in_file_order(e.entries(), *root), path));
+      throw Error(capped(in_file_order(e.entries(), *root), reader.dropped(), path));
     }
   }
   errors.throw_if_any();

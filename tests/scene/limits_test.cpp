@@ -94,6 +94,51 @@ TEST(JsonLimits, ThousandsOfErrorsArePrintedAsAHundredAndACount) {
   EXPECT_EQ(e[100].message, "and 900 more errors");
 }
 
+TEST(JsonLimits, ManyErrorsUnderALongPointerStayBoundedInMemory) {
+  // 100 materials of 4000-byte names with 1000 unknown keys each: every error's pointer is
+  // 4 KB, so holding the 100000 errors would take 400 MB; the loader keeps the first 1000.
+  std::string name(4000, 'm');
+  std::string keys;
+  for (int i = 0; i < 1000; ++i) keys += (i ? ", \"" : "\"") + std::to_string(i) + "\": 0";
+  std::string materials;
+  for (int m = 0; m < 100; ++m) materials += (m ? ", \"" : "\"") + name + std::to_string(m) + "\": {" + keys + "}";
+  std::vector<ErrorEntry> e = errors_of(shot(R"("materials": {)" + materials + "}"));
+  ASSERT_EQ(e.size(), 101u);
+  EXPECT_EQ(e[0].location, "/materials/" + name + "0/0");
+  EXPECT_EQ(e[100].message, "and 99900 more errors");
+  // Duplicate keys are capped the same way.
+  std::string dups;
+  for (int i = 0; i < 300; ++i) dups += R"("spp": 1, )";
+  std::vector<ErrorEntry> d = errors_of(shot(R"("render": {)" + dups + R"("seed": 1})"));
+  ASSERT_EQ(d.size(), 101u);
+  EXPECT_EQ(d[1].location, "/render/spp");
+}
+
+TEST(JsonLimits, ObjectsOfMoreThan1024MembersAreRefusedBeforeParsing) {
+  // The parser keeps members in file order with a linear search per insertion: an object
+  // of 10^6 members would take 5 * 10^11 comparisons.
+  std::string keys;
+  for (int i = 0; i < 1025; ++i) keys += (i ? ", \"" : "\"") + std::to_string(i) + "\": 0";
+  std::vector<ErrorEntry> e = errors_of("{\"version\": 1, \"render\": {" + keys + "}}");
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_NE(e[0].message.find("an object with more than 1024 members"), std::string::npos) << e[0].message;
+  // Arrays may be long; commas in strings do not count.
+  std::string list(5000, '1');
+  for (size_t i = 1; i < list.size(); i += 2) list[i] = ',';
+  EXPECT_EQ(errors_of(shot(R"("render": {"aovs": [)" + list + "]}")).at(0).message.find("members"), std::string::npos);
+  EXPECT_NO_THROW(parse(shot(kObj + R"("name": ")" + std::string(2000, ',') + R"("}])")));
+}
+
+TEST(JsonLimits, ErrorsAreInFileOrderWithEscapedPointers) {
+  std::vector<ErrorEntry> e = errors_of(
+      shot(R"("materials": {"a/b": {"albedo": 2}, "c~d": {"albedo": 3}}, "render": {"spp": 0}, "camera": {"fov": 0})"));
+  ASSERT_EQ(e.size(), 4u);
+  EXPECT_EQ(e[0].location, "/materials/a~1b/albedo");
+  EXPECT_EQ(e[1].location, "/materials/c~0d/albedo");
+  EXPECT_EQ(e[2].location, "/render/spp");
+  EXPECT_EQ(e[3].location, "/camera/fov");
+}
+
 TEST(ShotFile, APipeIsRefusedWithoutBlocking) {
   test::TempDir dir;
   std::string fifo = dir.path() + "/shot.json";
