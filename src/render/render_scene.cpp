@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "src/render/motion.h"
+#include "src/render/representable.h"
 
 namespace dermis {
 
@@ -30,7 +31,12 @@ std::unique_ptr<RenderScene> build_render_scene(const Shot& shot, int frame,
     rs->triangle_count += rs->accel.mesh(id).triangle_count();
     rs->set_object_material(id, uint32_t(o.material));
     const Material& m = rs->material(id);
-    if (m.is_subsurface()) rs->accel.set_probe_set(id, m.subsurface.set);
+    double reach = object_reach(rs->accel, id);
+    check_object_reach(shot, o, reach);
+    if (m.is_subsurface()) {
+      check_probe_resolution(shot, o, shot.materials[size_t(o.material)], m, reach);
+      rs->accel.set_probe_set(id, m.subsurface.set);
+    }
   }
   rs->accel.commit();
   for (const LightDesc& l : shot.lights) {

@@ -308,5 +308,17 @@ TEST(Bump, RipplesChangeEveryMaterialAndAZeroScaleChangesNothing) {
   }
 }
 
+TEST(CheckerTexture, ParityIsDefinedForUvsBeyondTheIntegerRange) {
+  // floor(u * scale) of these UVs does not fit a long: the parity must still be defined
+  // (no overflow) and keep alternating where integers are exact.
+  CheckerTexture c(1e6f, Rgb(1), Rgb(0));
+  auto at = [&](float u, float v) { return c.rgb(TextureContext{{u, v}, {}, {}}).r; };
+  EXPECT_EQ(at(3e38f, 0), 1.0f);  // an even product
+  EXPECT_EQ(at(0.5e-6f, 0), 1.0f);
+  EXPECT_EQ(at(1.5e-6f, 0), 0.0f);
+  EXPECT_EQ(at(-0.5e-6f, 0), 0.0f);
+  EXPECT_EQ(at(1.5e-6f, 1.5e-6f), 1.0f);
+}
+
 }  // namespace
 }  // namespace dermis
