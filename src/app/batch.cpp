@@ -10,6 +10,7 @@
 #include "src/io/color.h"
 #include "src/io/exr_output.h"
 #include "src/io/image_input.h"
+#include "src/io/texture_system.h"
 #include "src/render/renderer.h"
 #include "src/scene/shot.h"
 
@@ -44,7 +45,12 @@ int run_render(const RenderCommand& cmd) {
     DisplayTransform display(shot.color);
     auto load_image = [](const std::string& p) { return read_image(p); };
     // Materials (and their textures) once per shot; geometry per frame.
-    std::vector<Material> materials = make_materials(shot.materials, {});
+    TextureSystem textures(texture_system_options(shot, display.config_path()));
+    textures.open_all(shot.materials);  // every texture problem, before any pixel
+    std::vector<Material> materials = make_materials(shot.materials, textures.loader());
+    if (TextureStats ts = textures.stats(); ts.converted > 0 && !cmd.quiet)
+      std::printf("textures: converted %d of %d files in %.2f s into %s\n", ts.converted, ts.files, ts.convert_seconds,
+                  textures.cache_dir().c_str());
     // A static shot is built once; an animated one per frame (its geometry at the shutter).
     bool animated = shot_is_animated(shot);
     std::unique_ptr<RenderScene> scene;
@@ -59,7 +65,11 @@ int run_render(const RenderCommand& cmd) {
       fo.threads = cmd.threads;
       fo.on_tile = [&](int d, int t) { progress.update(d, t); };
       FrameStats stats;
+      const uint64_t lookups0 = textures.lookups();
       Image img = render_frame(*scene, fo, &stats);
+      if (std::string e = textures.first_lookup_error(); !e.empty())
+        throw RenderFailure("texture lookups failed: " + e);
+      const uint64_t lookups = textures.lookups() - lookups0;
       std::string out = frame_path(shot.render.output, f);
       ExrMetadata md;
       md.software = std::string("Dermis ") + kVersion;
@@ -84,8 +94,11 @@ int run_render(const RenderCommand& cmd) {
           for (int x = 0; x < preview.width; ++x) preview.pixel(x, y)[3] = 1.0f;
         write_display_png(png, preview, display);
       }
-      progress.finish(fmt::format("done in {}: {:.2f} Mrays/s, wrote {}{}", format_duration(stats.seconds),
-                                  double(stats.rays) / stats.seconds * 1e-6, out, png.empty() ? "" : " and " + png));
+      std::string tex =
+          lookups ? fmt::format(", {:.2f} M texture lookups/s", double(lookups) / stats.seconds * 1e-6) : "";
+      progress.finish(fmt::format("done in {}: {:.2f} Mrays/s{}, wrote {}{}", format_duration(stats.seconds),
+                                  double(stats.rays) / stats.seconds * 1e-6, tex, out,
+                                  png.empty() ? "" : " and " + png));
     }
     return 0;
   } catch (const Error& e) {

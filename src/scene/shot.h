@@ -38,6 +38,8 @@ struct RenderSettings {
   /// Triangle budget of each subdivided object (its estimate is checked before dicing);
   /// the same default as geometry/subdiv's kDefaultMaxTriangles.
   uint64_t max_triangles = 50'000'000;
+  /// Bound of the in-memory texture tile cache in MiB (OpenImageIO's max_memory_MB).
+  int texture_cache_mb = 1024;
 };
 
 struct CameraDesc {
@@ -105,6 +107,9 @@ struct TextureDesc {
   TextureWrap wrap = TextureWrap::Periodic;
   CheckerDesc checker;   ///< Kind::Checker
   std::string location;  ///< JSON pointer of the texture object, for later errors
+  /// A scalar input (bump, roughness, scale): numbers, not colours, so an image without a
+  /// `colorspace` is read raw rather than by its file type's default.
+  bool data = false;
 };
 
 /// A material input: a constant `value`, or a texture (then `value` is what the format

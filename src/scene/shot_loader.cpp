@@ -26,8 +26,9 @@ using scene_detail::Reader;
 
 const std::vector<std::string> kTopKeys = {"$schema", "version",   "render",  "camera",
                                            "lights",  "materials", "objects", "color"};
-const std::vector<std::string> kRenderKeys = {"resolution", "spp",  "max_depth", "rr_depth", "seed",         "filter",
-                                              "output",     "aovs", "frames",    "fps",      "max_triangles"};
+const std::vector<std::string> kRenderKeys = {"resolution", "spp",    "max_depth",     "rr_depth",
+                                              "seed",       "filter", "output",        "aovs",
+                                              "frames",     "fps",    "max_triangles", "texture_cache_mb"};
 const std::vector<std::string> kFilterTypes = {"blackman-harris", "gaussian", "box"};
 const std::vector<std::string> kAovs = {"albedo", "N", "Z", "motion", "sss"};
 const std::vector<std::string> kCameraKeys = {"type",           "fov",     "look_at",       "matrix",   "aperture",
@@ -205,6 +206,10 @@ void ShotParser::parse_render(const Json& j, const std::string& p) {
   opt(j, p, "max_triangles", [&](const Json& v, const std::string& q) {
     int64_t n = 0;
     if (r_.read_int64(v, q, n, Range::at_least(1))) rs.max_triangles = uint64_t(n);
+  });
+  opt(j, p, "texture_cache_mb", [&](const Json& v, const std::string& q) {
+    // why: below a few tiles per texture the cache thrashes; 1 TiB is beyond any machine.
+    r_.read_int(v, q, rs.texture_cache_mb, Range::closed(16, 1 << 20));
   });
 }
 
@@ -508,6 +513,7 @@ void ShotParser::parse_bump(const Json& j, const std::string& p, MaterialDesc& m
       r_.error(k, "expected a texture object {\"texture\": \"height.tx\"}, got " + scene_detail::describe_value(v));
       return;
     }
+    t.data = true;
     if (parse_texture(v, k, t, false)) m.bump = t;
   });
   opt(j, p, "bump_scale", [&](const Json& v, const std::string& k) {
@@ -562,6 +568,7 @@ void ShotParser::read_color_param(const Json& v, const std::string& k, Param<Rgb
 void ShotParser::read_float_param(const Json& v, const std::string& k, Param<float>& out, Range r) {
   if (v.is_object()) {
     TextureDesc t;
+    t.data = true;
     if (parse_texture(v, k, t, false)) out.texture = t;
     return;
   }

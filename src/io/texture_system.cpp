@@ -1,0 +1,525 @@
+#include "src/io/texture_system.h"
+
+#include <OpenColorIO/OpenColorIO.h>
+#include <OpenImageIO/texture.h>
+#include <OpenImageIO/ustring.h>
+
+#include <algorithm>
+#include <cctype>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <mutex>
+
+#include "src/core/error.h"
+#include "src/io/texture_cache.h"
+
+namespace OCIO = OCIO_NAMESPACE;
+namespace fs = std::filesystem;
+
+namespace dermis {
+
+std::string default_texture_cache_dir() {
+  if (const char* d = std::getenv("DERMIS_TEXTURE_CACHE"); d && *d) return d;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return (fs::path(x) / "dermis" / "textures").string();
+  if (const char* h = std::getenv("HOME"); h && *h) return (fs::path(h) / ".cache" / "dermis" / "textures").string();
+  std::error_code ec;
+  fs::path tmp = fs::temp_directory_path(ec);
+  return ((ec ? fs::path("/tmp") : tmp) / "dermis-textures").string();
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Lookup counters, one cache line per slot, a slot per thread (threads beyond the slot
+/// count share, still exactly, through the atomic add).
+class LookupCounter {
+ public:
+  void add() { slots_[slot()].n.fetch_add(1, std::memory_order_relaxed); }
+  uint64_t total() const {
+    uint64_t s = 0;
+    for (const Slot& x : slots_) s += x.n.load(std::memory_order_relaxed);
+    return s;
+  }
+
+ private:
+  static constexpr int kSlots = 64;
+  struct alignas(64) Slot {
+    std::atomic<uint64_t> n{0};
+  };
+  static unsigned slot() {
+    static std::atomic<unsigned> next{0};
+    thread_local unsigned mine = next.fetch_add(1, std::memory_order_relaxed) % kSlots;
+    return mine;
+  }
+  std::array<Slot, kSlots> slots_;
+};
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+/// The scene-referred colour spaces of a config, each with its first alias ("srgb_texture
+/// (sRGB - Texture)"), for error messages.
+std::vector<std::string> colour_space_names(const OCIO::Config& config) {
+  std::vector<std::string> names;
+  const int n = config.getNumColorSpaces(OCIO::SEARCH_REFERENCE_SPACE_SCENE, OCIO::COLORSPACE_ACTIVE);
+  for (int i = 0; i < n; ++i) {
+    const char* name = config.getColorSpaceNameByIndex(OCIO::SEARCH_REFERENCE_SPACE_SCENE, OCIO::COLORSPACE_ACTIVE, i);
+    OCIO::ConstColorSpaceRcPtr cs = config.getColorSpace(name);
+    std::string entry = name;
+    if (cs && cs->getNumAliases() > 0) entry += std::string(" (") + cs->getAlias(0) + ")";
+    names.push_back(entry);
+  }
+  return names;
+}
+
+/// Edit distance, case-insensitive (for the nearest-name hint).
+size_t distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      const bool same = std::tolower((unsigned char)a[i - 1]) == std::tolower((unsigned char)b[j - 1]);
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (same ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// " (did you mean \"X\"?)" for the name or alias nearest to `wrong`, if it is near.
+std::string nearest_hint(const OCIO::Config& config, const std::string& wrong) {
+  std::string best;
+  size_t best_d = std::max<size_t>(3, wrong.size() / 3) + 1;
+  const int n = config.getNumColorSpaces(OCIO::SEARCH_REFERENCE_SPACE_ALL, OCIO::COLORSPACE_ACTIVE);
+  for (int i = 0; i < n; ++i) {
+    const char* name = config.getColorSpaceNameByIndex(OCIO::SEARCH_REFERENCE_SPACE_ALL, OCIO::COLORSPACE_ACTIVE, i);
+    OCIO::ConstColorSpaceRcPtr cs = config.getColorSpace(name);
+    std::vector<std::string> all{name};
+    for (size_t k = 0; cs && k < cs->getNumAliases(); ++k) all.push_back(cs->getAlias(k));
+    for (const std::string& c : all)
+      if (size_t d = distance(wrong, c); d < best_d) best_d = d, best = c;
+  }
+  return best.empty() ? "" : " (did you mean \"" + best + "\"?)";
+}
+
+const char* wrap_name(TextureWrap w) {
+  switch (w) {
+    case TextureWrap::Periodic:
+      return "periodic";
+    case TextureWrap::Clamp:
+      return "clamp";
+    case TextureWrap::Black:
+      return "black";
+    case TextureWrap::Mirror:
+      return "mirror";
+  }
+  return "periodic";
+}
+
+OIIO::TextureOpt::Wrap oiio_wrap(TextureWrap w, bool udim) {
+  switch (w) {
+    case TextureWrap::Periodic:
+      // why: tiles of a UDIM set do not repeat; filtering at a tile's edge must not reach
+      // across to its opposite side.
+      return udim ? OIIO::TextureOpt::WrapClamp : OIIO::TextureOpt::WrapPeriodic;
+    case TextureWrap::Clamp:
+      return OIIO::TextureOpt::WrapClamp;
+    case TextureWrap::Black:
+      return OIIO::TextureOpt::WrapBlack;
+    case TextureWrap::Mirror:
+      return OIIO::TextureOpt::WrapMirror;
+  }
+  return OIIO::TextureOpt::WrapPeriodic;
+}
+
+/// The files of a texture path: itself, or each existing tile of a UDIM pattern with its
+/// tile number (1001 + u + 10 v), in tile order.
+std::vector<std::pair<int, std::string>> texture_files(const std::string& path) {
+  const size_t at = path.find("<UDIM>");
+  if (at == std::string::npos) return {{0, path}};
+  const fs::path file(path);
+  const std::string name = file.filename().string();
+  const size_t k = name.find("<UDIM>");
+  const std::string prefix = name.substr(0, k), suffix = name.substr(k + 6);
+  std::vector<std::pair<int, std::string>> tiles;
+  std::error_code ec;
+  for (fs::directory_iterator it(file.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.size() != prefix.size() + 4 + suffix.size() || n.compare(0, prefix.size(), prefix) != 0 ||
+        n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    const std::string digits = n.substr(prefix.size(), 4);
+    if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const int tile = std::stoi(digits);
+    std::error_code fec;
+    if (tile >= 1001 && it->is_regular_file(fec)) tiles.emplace_back(tile, it->path().string());
+  }
+  std::sort(tiles.begin(), tiles.end());
+  return tiles;
+}
+
+/// "Peak cache memory : 12.5 MB" in OpenImageIO's statistics report, in bytes (0 if absent).
+int64_t peak_cache_memory(const std::string& report) {
+  const size_t at = report.find("Peak cache memory");
+  if (at == std::string::npos) return 0;
+  const size_t colon = report.find(':', at);
+  if (colon == std::string::npos) return 0;
+  char* end = nullptr;
+  const double v = std::strtod(report.c_str() + colon + 1, &end);
+  while (end && *end == ' ') ++end;
+  double unit = 1;
+  if (end && (*end == 'K' || *end == 'k')) unit = 1024.0;
+  if (end && *end == 'M') unit = 1024.0 * 1024.0;
+  if (end && *end == 'G') unit = 1024.0 * 1024.0 * 1024.0;
+  return int64_t(v * unit);
+}
+
+}  // namespace
+
+struct TextureSystem::Impl : std::enable_shared_from_this<TextureSystem::Impl> {
+  TextureSystemOptions options;
+  OIIO::TextureSystem* ts = nullptr;
+  OCIO::ConstConfigRcPtr config;
+  std::string working;  ///< canonical name of the working space
+  LookupCounter lookups;
+  std::atomic<uint64_t> lookup_errors{0};
+  mutable std::mutex mutex;  ///< guards the maps, the counters below and first_error
+  std::string first_error;
+  std::map<std::string, std::shared_ptr<const Texture>> opened;
+  std::map<std::string, std::string> resolved;  ///< (file, conversion) -> file the TS reads
+  TextureStats counts;
+
+  ~Impl() {
+    if (ts) OIIO::TextureSystem::destroy(ts);
+  }
+
+  void record_error(const std::string& msg) {
+    lookup_errors.fetch_add(1, std::memory_order_relaxed);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (first_error.empty()) first_error = msg.empty() ? "texture lookup failed" : msg;
+  }
+
+  /// How the texels of one file reach the working space.
+  struct Plan {
+    std::string space;                 ///< colour space name (as given, or the default chosen)
+    bool data = false;                 ///< raw: never converted
+    OCIO::ConstCPUProcessorRcPtr cpu;  ///< null = no conversion
+    std::string cache_id;              ///< identifies the conversion in the cache key
+  };
+
+  /// The colour space of a file. Throws Error at `loc`/colorspace (or at `loc` for a
+  /// default this config lacks).
+  Plan plan(const TextureDesc& d, const texture_cache::FileInfo& info, const std::string& file);
+  /// The file the TextureSystem reads for one source file (the source itself, or its
+  /// conversion in the cache, made here if missing).
+  std::string resolve(const TextureDesc& d, const std::string& file);
+  std::shared_ptr<const Texture> open(const TextureDesc& d);
+};
+
+namespace {
+
+/// One image texture (a file or a UDIM set) as the renderer samples it.
+class OiioTexture final : public Texture {
+ public:
+  OiioTexture(std::shared_ptr<TextureSystem::Impl> sys, std::vector<OIIO::TextureSystem::TextureHandle*> tiles,
+              bool udim, TextureWrap wrap)
+      : sys_(std::move(sys)), tiles_(std::move(tiles)), udim_(udim) {
+    opt_.swrap = opt_.twrap = oiio_wrap(wrap, udim);
+    rows_ = udim_ ? int(tiles_.size() / 10) : 1;
+  }
+
+  // why: the system replicates a one-channel file to grey (gray_to_rgb), so a colour
+  // lookup asks for three channels whatever each tile holds.
+  Rgb rgb(const TextureContext& ctx) const override {
+    float r[3] = {0, 0, 0};
+    lookup(ctx, 3, r);
+    return Rgb(r[0], r[1], r[2]);
+  }
+  float scalar(const TextureContext& ctx) const override {
+    float v = 0;
+    lookup(ctx, 1, &v);
+    return v;
+  }
+
+ private:
+  void lookup(const TextureContext& ctx, int n, float* out) const {
+    sys_->lookups.add();
+    const float u = ctx.uv.x, v = ctx.uv.y;
+    if (!std::isfinite(u) || !std::isfinite(v)) return;
+    OIIO::TextureSystem::TextureHandle* h = tiles_[0];
+    float s = u, t = 1.0f - v;  // OIIO's t runs top-down; OBJ's v runs up
+    if (udim_) {
+      // Mari tiles: 1001 + floor(u) + 10 floor(v), u in [0, 10), v >= 0; outside any
+      // tile (or in an unpainted one) the texture is black.
+      if (!(u >= 0 && u < 10 && v >= 0 && v < float(rows_))) return;
+      const int iu = int(u), iv = int(v);
+      h = tiles_[size_t(iu + 10 * iv)];
+      if (!h) return;
+      s = u - float(iu);
+      t = 1.0f - (v - float(iv));
+    }
+    OIIO::TextureOpt opt = opt_;
+    OIIO::TextureSystem* ts = sys_->ts;
+    OIIO::TextureSystem::Perthread* pt = ts->get_perthread_info();
+    if (!ts->texture(h, pt, opt, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x, -ctx.duvdy.y, n, out)) {
+      for (int i = 0; i < n; ++i) out[i] = 0;
+      sys_->record_error(ts->geterror());
+    }
+  }
+
+  std::shared_ptr<TextureSystem::Impl> sys_;
+  std::vector<OIIO::TextureSystem::TextureHandle*> tiles_;  ///< [0] or the UDIM table (10 per row)
+  bool udim_;
+  int rows_;
+  OIIO::TextureOpt opt_;
+};
+
+}  // namespace
+
+TextureSystem::Impl::Plan TextureSystem::Impl::plan(const TextureDesc& d, const texture_cache::FileInfo& info,
+                                                    const std::string& file) {
+  Plan p;
+  const std::string& shot = options.shot_file;
+  OCIO::ConstColorSpaceRcPtr cs;
+  if (!d.colorspace.empty()) {
+    p.space = d.colorspace;
+    cs = config->getColorSpace(d.colorspace.c_str());  // also resolves roles and aliases
+    if (!cs)
+      throw Error(shot, d.location + "/colorspace",
+                  "unknown colour space \"" + d.colorspace + "\"" + nearest_hint(*config, d.colorspace) +
+                      " in OCIO config " + options.ocio_config + " (have: " + join(colour_space_names(*config)) + ")");
+  } else if (d.data) {
+    // Heights, roughness, scales: numbers, not colours.
+    p.space = "Raw";
+    p.data = true;
+    return p;
+  } else {
+    // By file type: integer texels are sRGB-encoded paint, float texels scene-linear.
+    const std::vector<const char*> candidates =
+        info.is_float
+            ? std::vector<const char*>{"lin_rec709", "Linear Rec.709 (sRGB)", "Utility - Linear - sRGB", "scene_linear"}
+            : std::vector<const char*>{"sRGB - Texture", "srgb_texture", "Utility - sRGB - Texture", "texture_paint"};
+    for (const char* c : candidates)
+      if ((cs = config->getColorSpace(c))) {
+        p.space = c;
+        break;
+      }
+    if (!cs)
+      throw Error(shot, d.location,
+                  std::string("the OCIO config ") + options.ocio_config + " has no colour space for " +
+                      (info.is_float ? "float" : "8-bit") + " texture " + file + " (looked for " + candidates[0] +
+                      "): set \"colorspace\"");
+  }
+  if (cs->isData()) {
+    p.data = true;
+    return p;
+  }
+  try {
+    OCIO::ConstProcessorRcPtr proc = config->getProcessor(cs->getName(), working.c_str());
+    if (proc->isNoOp()) return p;
+    p.cpu = proc->getDefaultCPUProcessor();
+    p.cache_id = std::string(cs->getName()) + ">" + working + ":" + proc->getCacheID();
+  } catch (const OCIO::Exception& e) {
+    throw Error(shot, d.location + "/colorspace",
+                "cannot convert colour space \"" + p.space + "\" to the working space " + working + ": " + e.what());
+  }
+  return p;
+}
+
+std::string TextureSystem::Impl::resolve(const TextureDesc& d, const std::string& file) {
+  const std::string& shot = options.shot_file;
+  const std::string at = d.location + "/texture";
+  std::string err;
+  const auto info = texture_cache::inspect(file, err);
+  if (!info) throw Error(shot, at, "cannot read texture \"" + file + "\": " + err);
+  const Plan p = plan(d, *info, file);
+  const int channels = info->channels >= 3 ? 3 : 1;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (!p.cpu && info->tiled_mipmapped && info->channels <= 4) {
+    // why: counted once per file, however many textures (wraps, uses) read it.
+    if (resolved.emplace("direct|" + file, file).second) {
+      ++counts.files;
+      ++counts.direct;
+    }
+    return file;
+  }
+  // Cache key: the bytes of the file and everything the conversion depends on.
+  const auto t0 = Clock::now();
+  const auto content = texture_cache::fingerprint_file(file, err);
+  counts.hash_seconds += seconds_since(t0);
+  if (!content) throw Error(shot, at, "cannot read texture \"" + file + "\": " + err);
+  const bool store_half = p.cpu && !info->is_float;
+  const std::string key =
+      texture_cache::fingerprint_text("dermis-tx-1|" + *content + "|" + (p.cpu ? p.cache_id : std::string("none")) +
+                                      "|" + std::to_string(channels) + "|" + (store_half ? "half" : "native"));
+  if (auto it = resolved.find(key); it != resolved.end()) return it->second;
+  ++counts.files;
+  const std::string out = (fs::path(options.cache_dir) / (key + ".tx")).string();
+  std::error_code ec;
+  std::string probe_err;
+  if (fs::exists(out, ec) && texture_cache::inspect(out, probe_err)) {
+    ++counts.cache_hits;
+  } else {
+    texture_cache::Conversion c;
+    c.source = file;
+    c.output = out;
+    c.channels = channels;
+    c.store_half = store_half;
+    if (p.cpu) {
+      OCIO::ConstCPUProcessorRcPtr cpu = p.cpu;
+      c.convert_rgb = [cpu](float* rgb, long n) {
+        OCIO::PackedImageDesc img(rgb, n, 1, 3);
+        cpu->apply(img);
+      };
+    }
+    c.metadata = {
+        {"dermis:source", file}, {"dermis:source_colorspace", p.space}, {"oiio:ColorSpace", p.cpu ? working : p.space}};
+    const auto t1 = Clock::now();
+    if (!texture_cache::convert(c, err)) throw Error(shot, at, "cannot read texture \"" + file + "\": " + err);
+    counts.convert_seconds += seconds_since(t1);
+    ++counts.converted;
+  }
+  resolved.emplace(key, out);
+  return out;
+}
+
+std::shared_ptr<const Texture> TextureSystem::Impl::open(const TextureDesc& d) {
+  if (d.kind != TextureDesc::Kind::Image)
+    throw Error(options.shot_file, d.location, "not an image texture (procedural textures are built by the renderer)");
+  const std::string key = d.path + "|" + d.colorspace + "|" + wrap_name(d.wrap) + "|" + (d.data ? "data" : "colour");
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (auto it = opened.find(key); it != opened.end()) return it->second;
+  }
+  const bool udim = d.path.find("<UDIM>") != std::string::npos;
+  const auto files = texture_files(d.path);
+  if (files.empty())
+    throw Error(options.shot_file, d.location + "/texture", "no tile of the UDIM texture \"" + d.path + "\" exists");
+  std::vector<OIIO::TextureSystem::TextureHandle*> handles;
+  if (udim) handles.assign(size_t(10 * ((files.back().first - 1001) / 10 + 1)), nullptr);
+  for (const auto& [tile, file] : files) {
+    const std::string used = resolve(d, file);
+    OIIO::TextureSystem::TextureHandle* h = ts->get_texture_handle(OIIO::ustring(used));
+    OIIO::ImageSpec spec;
+    if (!h || !ts->get_imagespec(h, nullptr, 0, spec))
+      throw Error(options.shot_file, d.location + "/texture",
+                  "cannot read texture \"" + file + "\": " + ts->geterror());
+    if (udim)
+      handles[size_t(tile - 1001)] = h;
+    else
+      handles.push_back(h);
+  }
+  auto tex = std::make_shared<OiioTexture>(shared_from_this(), std::move(handles), udim, d.wrap);
+  std::lock_guard<std::mutex> lock(mutex);
+  opened.emplace(key, tex);
+  return tex;
+}
+
+TextureSystem::TextureSystem(TextureSystemOptions options) : impl_(std::make_shared<Impl>()) {
+  Impl& m = *impl_;
+  m.options = std::move(options);
+  if (m.options.cache_dir.empty()) m.options.cache_dir = default_texture_cache_dir();
+  try {
+    m.config = OCIO::Config::CreateFromFile(m.options.ocio_config.c_str());
+  } catch (const OCIO::Exception& e) {
+    throw Error(m.options.ocio_config, "", std::string("cannot load OCIO config: ") + e.what());
+  }
+  OCIO::ConstColorSpaceRcPtr w = m.config->getColorSpace(m.options.working_space.c_str());
+  if (!w) throw Error(m.options.ocio_config, "", "unknown working colour space \"" + m.options.working_space + "\"");
+  m.working = w->getName();
+  // A private system: its tile cache bound is this render's alone.
+  m.ts = OIIO::TextureSystem::create(false);
+  m.ts->attribute("max_memory_MB", float(std::max(m.options.cache_mb, 1)));
+  m.ts->attribute("gray_to_rgb", 1);
+  // why: every file it opens is tiled and MIP-mapped (plain images are converted first);
+  // anything else reaching it is a bug, not something to emulate slowly.
+  m.ts->attribute("autotile", 0);
+  m.ts->attribute("automip", 0);
+  m.ts->attribute("max_open_files", 512);
+}
+
+TextureSystem::~TextureSystem() = default;
+
+void TextureSystem::open_all(const std::vector<MaterialDesc>& materials) {
+  ErrorList errors;
+  auto one = [&](const std::optional<TextureDesc>& t) {
+    if (!t || t->kind != TextureDesc::Kind::Image) return;
+    try {
+      open(*t);
+    } catch (const Error& e) {
+      for (const ErrorEntry& x : e.entries()) errors.add(x.file, x.location, x.message);
+    }
+  };
+  for (const MaterialDesc& m : materials) {
+    one(m.albedo.texture);
+    one(m.roughness.texture);
+    one(m.bump);
+    one(m.subsurface.scale.texture);
+    one(m.subsurface.coat_roughness.texture);
+  }
+  errors.throw_if_any();
+}
+
+std::shared_ptr<const Texture> TextureSystem::open(const TextureDesc& desc) { return impl_->open(desc); }
+
+std::function<std::shared_ptr<const Texture>(const TextureDesc&)> TextureSystem::loader() {
+  std::shared_ptr<Impl> impl = impl_;
+  return [impl](const TextureDesc& d) { return impl->open(d); };
+}
+
+TextureStats TextureSystem::stats() const {
+  const Impl& m = *impl_;
+  TextureStats s;
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    s = m.counts;
+  }
+  s.lookups = m.lookups.total();
+  s.lookup_errors = m.lookup_errors.load(std::memory_order_relaxed);
+  long long mem = 0, bytes = 0;
+  m.ts->getattribute("stat:cache_memory_used", OIIO::TypeDesc::INT64, &mem);
+  m.ts->getattribute("stat:bytes_read", OIIO::TypeDesc::INT64, &bytes);
+  s.cache_memory_bytes = mem;
+  s.bytes_read = bytes;
+  // why: OIIO keeps the peak tile memory but exposes it only in its report.
+  s.cache_memory_peak_bytes = std::max<int64_t>(mem, peak_cache_memory(m.ts->getstats(1)));
+  float mb = 0;
+  m.ts->getattribute("max_memory_MB", mb);
+  s.cache_mb = int(mb + 0.5f);
+  return s;
+}
+
+uint64_t TextureSystem::lookups() const { return impl_->lookups.total(); }
+
+TextureSystemOptions texture_system_options(const Shot& shot, const std::string& ocio_config) {
+  TextureSystemOptions o;
+  o.shot_file = shot.path;
+  o.ocio_config = ocio_config;
+  o.working_space = shot.color.working_space;
+  o.cache_mb = shot.render.texture_cache_mb;
+  return o;
+}
+
+std::string TextureSystem::oiio_report(int level) const { return impl_->ts->getstats(level); }
+
+std::string TextureSystem::first_lookup_error() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->first_error;
+}
+
+const std::string& TextureSystem::cache_dir() const { return impl_->options.cache_dir; }
+
+}  // namespace dermis

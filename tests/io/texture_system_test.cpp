@@ -1,0 +1,376 @@
+// The OpenImageIO TextureSystem adapter: lookups against OIIO called directly, the UV
+// convention, UDIM tiles, wrap modes, the conversion cache (once per content), colour spaces
+// converted exactly as OpenColorIO says, errors naming the texture's key, lookup counts.
+#include "src/io/texture_system.h"
+
+#include <OpenColorIO/OpenColorIO.h>
+#include <OpenImageIO/half.h>
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+#include <OpenImageIO/texture.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+#include "src/core/error.h"
+#include "src/io/color.h"
+#include "tests/io/io_test_util.h"
+
+namespace OCIO = OCIO_NAMESPACE;
+
+namespace dermis {
+namespace {
+
+using test::TempDir;
+
+/// Writes `px` (w x h x nch floats, row 0 at the top) as `path` in `type` (scanline).
+void write_image(const std::string& path, int w, int h, int nch, const std::vector<float>& px,
+                 OIIO::TypeDesc type = OIIO::TypeDesc::UINT8) {
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out) << OIIO::geterror();
+  OIIO::ImageSpec spec(w, h, nch, type);
+  ASSERT_TRUE(out->open(path, spec)) << out->geterror();
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+  out->close();
+}
+
+/// Writes a tiled MIP-mapped texture straight through OIIO's make_texture (the .tx a
+/// pipeline would hand over).
+void write_tx(const std::string& path, int w, int h, int nch, const std::vector<float>& px,
+              OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT) {
+  OIIO::ImageSpec spec(w, h, nch, OIIO::TypeDesc::FLOAT);
+  OIIO::ImageBuf buf(spec, const_cast<float*>(px.data()));
+  OIIO::ImageSpec config;
+  config.format = type;
+  config.attribute("maketx:fileformatname", "tiff");
+  ASSERT_TRUE(OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, buf, path, config))
+      << OIIO::geterror();
+}
+
+/// A smooth colourful pattern with detail at every scale.
+std::vector<float> pattern(int w, int h) {
+  std::vector<float> px(size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float* p = &px[(size_t(y) * w + x) * 3];
+      p[0] = 0.5f + 0.5f * std::sin(0.37f * x + 0.11f * y);
+      p[1] = float((x * 7 + y * 13) % 17) / 16.0f;
+      p[2] = float(y) / float(h - 1);
+    }
+  return px;
+}
+
+TextureSystemOptions options(const TempDir& cache) {
+  TextureSystemOptions o;
+  o.shot_file = "shot.json";
+  o.ocio_config = bundled_ocio_config();
+  o.cache_dir = cache / "cache";
+  o.cache_mb = 64;
+  return o;
+}
+
+TextureDesc image(const std::string& path, std::string colorspace = "", TextureWrap wrap = TextureWrap::Periodic) {
+  TextureDesc d;
+  d.kind = TextureDesc::Kind::Image;
+  d.path = path;
+  d.colorspace = std::move(colorspace);
+  d.wrap = wrap;
+  d.location = "/materials/skin/albedo";
+  return d;
+}
+
+std::string error_of(TextureSystem& ts, const TextureDesc& d) {
+  try {
+    ts.open(d);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return {};
+}
+
+bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+OIIO::TextureOpt::Wrap oiio_wrap(TextureWrap w) {
+  switch (w) {
+    case TextureWrap::Clamp:
+      return OIIO::TextureOpt::WrapClamp;
+    case TextureWrap::Black:
+      return OIIO::TextureOpt::WrapBlack;
+    case TextureWrap::Mirror:
+      return OIIO::TextureOpt::WrapMirror;
+    default:
+      return OIIO::TextureOpt::WrapPeriodic;
+  }
+}
+
+TEST(TextureSystem, LookupsEqualOiioCalledDirectly) {
+  TempDir dir;
+  const std::string tx = dir / "pattern.tx";
+  write_tx(tx, 64, 48, 3, pattern(64, 48));
+  TextureSystem sys(options(dir));
+  // An independent OIIO system with the documented mapping: s = u, t = 1 - v, dt = -dv.
+  OIIO::TextureSystem* ref = OIIO::TextureSystem::create(false);
+  const std::vector<TextureContext> contexts = {
+      {{0.3f, 0.6f}, {0, 0}, {0, 0}},                  // point lookup (bicubic magnification)
+      {{0.71f, 0.2f}, {0.02f, 0.0f}, {0.0f, 0.01f}},   // a footprint of about a texel
+      {{0.5f, 0.5f}, {0.15f, 0.1f}, {-0.05f, 0.12f}},  // wide, anisotropic, skewed: dt's sign matters
+      {{1.37f, -0.4f}, {0.01f, 0}, {0, 0.01f}},        // outside [0, 1]: wrapped
+  };
+  for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black, TextureWrap::Mirror}) {
+    auto tex = sys.open(image(tx, "", w));
+    for (const TextureContext& c : contexts) {
+      OIIO::TextureOpt opt;
+      opt.swrap = opt.twrap = oiio_wrap(w);
+      float want[3];
+      ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, c.uv.x, 1 - c.uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x, -c.duvdy.y,
+                               3, want));
+      Rgb got = tex->rgb(c);
+      EXPECT_EQ(got.r, want[0]) << int(w) << " at " << c.uv.x << "," << c.uv.y;
+      EXPECT_EQ(got.g, want[1]);
+      EXPECT_EQ(got.b, want[2]);
+      EXPECT_EQ(tex->scalar(c), want[0]);
+    }
+  }
+  // The skewed footprint really filters: it differs from a point lookup there.
+  auto tex = sys.open(image(tx));
+  EXPECT_NE(tex->rgb(contexts[2]).g, tex->rgb({contexts[2].uv, {0, 0}, {0, 0}}).g);
+  OIIO::TextureSystem::destroy(ref);
+  TextureStats s = sys.stats();
+  EXPECT_EQ(s.direct, 1);  // a .tx in the working space is used as it is
+  EXPECT_EQ(s.converted, 0);
+}
+
+TEST(TextureSystem, VRunsUpTheImage) {
+  TempDir dir;
+  // Top half red, bottom half blue (row 0 is the top of the file).
+  std::vector<float> px(16 * 16 * 3, 0.0f);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) px[(y * 16 + x) * 3 + (y < 8 ? 0 : 2)] = 1.0f;
+  write_image(dir / "updown.png", 16, 16, 3, px);
+  TextureSystem sys(options(dir));
+  auto tex = sys.open(image(dir / "updown.png", "Raw"));
+  Rgb top = tex->rgb({{0.5f, 0.9f}, {}, {}}), bottom = tex->rgb({{0.5f, 0.1f}, {}, {}});
+  EXPECT_NEAR(top.r, 1.0f, 1e-3f);
+  EXPECT_NEAR(top.b, 0.0f, 1e-3f);
+  EXPECT_NEAR(bottom.b, 1.0f, 1e-3f);
+  EXPECT_NEAR(bottom.r, 0.0f, 1e-3f);
+}
+
+/// UDIM tile `tile` of a constant colour, optionally white in its top half.
+void write_tile(const TempDir& dir, const std::string& stem, int tile, Rgb c, bool white_top = false) {
+  std::vector<float> px(32 * 32 * 3);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      float* p = &px[(y * 32 + x) * 3];
+      const bool w = white_top && y < 16;
+      p[0] = w ? 1 : c.r, p[1] = w ? 1 : c.g, p[2] = w ? 1 : c.b;
+    }
+  write_image(dir / (stem + "." + std::to_string(tile) + ".png"), 32, 32, 3, px);
+}
+
+TEST(TextureSystem, UdimPicksTheTileOfTheUv) {
+  TempDir dir;
+  write_tile(dir, "paint", 1001, Rgb(1, 0, 0));
+  write_tile(dir, "paint", 1002, Rgb(0, 1, 0));
+  write_tile(dir, "paint", 1011, Rgb(0, 0, 1), /*white_top=*/true);
+  TextureSystem sys(options(dir));
+  auto tex = sys.open(image(dir / "paint.<UDIM>.png", "Raw"));
+  auto at = [&](float u, float v) { return tex->rgb({{u, v}, {0.001f, 0}, {0, 0.001f}}); };
+  EXPECT_NEAR(at(0.5f, 0.5f).r, 1, 1e-3);  // 1001
+  EXPECT_NEAR(at(0.5f, 0.5f).g, 0, 1e-3);
+  EXPECT_NEAR(at(1.5f, 0.5f).g, 1, 1e-3);  // 1002
+  EXPECT_NEAR(at(1.5f, 0.5f).r, 0, 1e-3);
+  EXPECT_NEAR(at(0.5f, 1.2f).b, 1, 1e-3);  // 1011, lower half: blue
+  EXPECT_NEAR(at(0.5f, 1.2f).r, 0, 1e-3);
+  EXPECT_NEAR(at(0.5f, 1.8f).r, 1, 1e-3);  // 1011, upper half: white (v runs up in the tile)
+  Rgb missing = at(1.5f, 1.5f);            // 1012 does not exist: black
+  EXPECT_EQ(missing.r + missing.g + missing.b, 0.0f);
+  Rgb outside = at(-0.5f, 0.5f);
+  EXPECT_EQ(outside.r + outside.g + outside.b, 0.0f);
+  // Each tile filters within itself: at the shared edge of 1001 and 1002 the left side
+  // stays red, the right side green.
+  EXPECT_GT(at(0.999f, 0.5f).r, 0.99f);
+  EXPECT_GT(at(1.001f, 0.5f).g, 0.99f);
+  TextureStats s = sys.stats();
+  EXPECT_EQ(s.files, 3);
+  EXPECT_EQ(s.converted, 3);
+}
+
+TEST(TextureSystem, ConvertsOncePerContent) {
+  TempDir dir;
+  write_image(dir / "a.png", 40, 30, 3, pattern(40, 30));
+  {
+    TextureSystem sys(options(dir));
+    sys.open(image(dir / "a.png"));
+    sys.open(image(dir / "a.png"));  // the same texture again: nothing new
+    TextureStats s = sys.stats();
+    EXPECT_EQ(s.converted, 1);
+    EXPECT_EQ(s.cache_hits, 0);
+    EXPECT_GT(s.convert_seconds, 0.0);
+  }
+  int tx_files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "cache")) {
+    EXPECT_EQ(e.path().extension(), ".tx") << e.path();  // no temporary left behind
+    ++tx_files;
+    auto in = OIIO::ImageInput::open(e.path().string());
+    ASSERT_TRUE(in);
+    EXPECT_GT(in->spec().tile_width, 0);                     // tiled
+    EXPECT_TRUE(in->seek_subimage(0, 1));                    // MIP-mapped
+    EXPECT_EQ(in->spec(0, 0).format, OIIO::TypeDesc::HALF);  // linear texels of 8-bit paint
+  }
+  EXPECT_EQ(tx_files, 1);
+  // A second process (here a second system) finds it, as does a copy under another name.
+  std::filesystem::copy_file(dir / "a.png", dir / "copy_of_a.png");
+  {
+    TextureSystem sys(options(dir));
+    sys.open(image(dir / "a.png"));
+    sys.open(image(dir / "copy_of_a.png"));
+    TextureStats s = sys.stats();
+    EXPECT_EQ(s.converted, 0);
+    EXPECT_EQ(s.cache_hits, 1);  // one content, found once; the copy resolves to it too
+  }
+  // Changed content, or another colour space: converted again.
+  std::vector<float> px = pattern(40, 30);
+  px[5] = 1.0f - px[5];
+  write_image(dir / "a.png", 40, 30, 3, px);
+  {
+    TextureSystem sys(options(dir));
+    sys.open(image(dir / "a.png"));
+    sys.open(image(dir / "copy_of_a.png", "Gamma 2.2 Rec.709 - Texture"));
+    EXPECT_EQ(sys.stats().converted, 2);
+  }
+}
+
+/// The OCIO conversion of `c` from `space` to lin_rec709 in the bundled config.
+Rgb ocio_convert(const std::string& space, Rgb c) {
+  OCIO::ConstConfigRcPtr config = OCIO::Config::CreateFromFile(bundled_ocio_config().c_str());
+  float px[3] = {c.r, c.g, c.b};
+  config->getProcessor(space.c_str(), "lin_rec709")->getDefaultCPUProcessor()->applyRGB(px);
+  return {px[0], px[1], px[2]};
+}
+
+float to_half(float x) { return float(half(x)); }
+
+TEST(TextureSystem, ColourSpacesConvertTexelsExactlyAsOcioSays) {
+  TempDir dir;
+  // 8 x 8 blocks of constant codes, so that every filter returns the block's texel.
+  const std::vector<Rgb> codes = {{0.2f, 0.5f, 0.8f}, {1.0f, 0.0f, 0.25f}, {0.05f, 0.9f, 0.6f}, {0.5f, 0.5f, 0.5f}};
+  std::vector<float> px(32 * 8 * 3);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 32; ++x) {
+      Rgb c = codes[size_t(x / 8)];
+      float* p = &px[(y * 32 + x) * 3];
+      // why: the file stores bytes; the test expects the byte's value, not the float's.
+      p[0] = std::round(c.r * 255) / 255, p[1] = std::round(c.g * 255) / 255, p[2] = std::round(c.b * 255) / 255;
+    }
+  write_image(dir / "blocks.png", 32, 8, 3, px);
+  TextureSystem sys(options(dir));
+  for (const std::string& space :
+       {std::string(""), std::string("sRGB - Texture"), std::string("Gamma 2.2 Rec.709 - Texture"),
+        std::string("ACEScg"), std::string("Linear Rec.2020"), std::string("Raw")}) {
+    auto tex = sys.open(image(dir / "blocks.png", space));
+    for (size_t i = 0; i < codes.size(); ++i) {
+      const float* p = &px[(4 * 32 + i * 8 + 4) * 3];
+      Rgb stored(p[0], p[1], p[2]);
+      // The default of an 8-bit file is sRGB - Texture; Raw is never converted.
+      Rgb want = space == "Raw" ? stored : ocio_convert(space.empty() ? "sRGB - Texture" : space, stored);
+      if (space != "Raw") want = Rgb(to_half(want.r), to_half(want.g), to_half(want.b));  // stored as half
+      Rgb got = tex->rgb({{(float(i) * 8 + 4) / 32.0f, 0.5f}, {}, {}});
+      // why: the filter's weights sum to one only to float rounding.
+      const float tol = 4e-7f;
+      EXPECT_NEAR(got.r, want.r, tol * std::max(1.0f, want.r)) << space << " block " << i;
+      EXPECT_NEAR(got.g, want.g, tol * std::max(1.0f, want.g)) << space << " block " << i;
+      EXPECT_NEAR(got.b, want.b, tol * std::max(1.0f, want.b)) << space << " block " << i;
+    }
+  }
+  // The conversion really happened: the sRGB curve decodes code 128/255 to about 0.2159.
+  const double srgb = std::pow((128.0 / 255 + 0.055) / 1.055, 2.4);
+  EXPECT_NEAR(sys.open(image(dir / "blocks.png"))->rgb({{28 / 32.0f, 0.5f}, {}, {}}).g, srgb, 2e-4);
+}
+
+TEST(TextureSystem, DefaultColourSpacesByFileTypeAndUse) {
+  TempDir dir;
+  std::vector<float> grey(8 * 8 * 3, 0.5f);
+  write_image(dir / "grey8.png", 8, 8, 3, grey);
+  write_image(dir / "grey.exr", 8, 8, 3, grey, OIIO::TypeDesc::HALF);
+  TextureSystem sys(options(dir));
+  const TextureContext c{{0.5f, 0.5f}, {}, {}};
+  const float code = std::round(0.5f * 255) / 255;
+  EXPECT_NEAR(sys.open(image(dir / "grey8.png"))->rgb(c).g, ocio_convert("sRGB - Texture", Rgb(code)).g, 1e-3f);
+  EXPECT_NEAR(sys.open(image(dir / "grey.exr"))->rgb(c).g, 0.5f, 1e-6f);  // float: lin_rec709
+  TextureDesc bump = image(dir / "grey8.png");
+  bump.data = true;  // a scalar input: raw numbers
+  EXPECT_NEAR(sys.open(bump)->scalar(c), code, 1e-6f);
+}
+
+TEST(TextureSystem, ErrorsNameTheTexturesKey) {
+  TempDir dir;
+  {
+    std::ofstream f(dir / "garbage.png");
+    f << "this is not a PNG file at all";
+  }
+  write_image(dir / "ok.png", 4, 4, 3, std::vector<float>(48, 0.5f));
+  TextureSystem sys(options(dir));
+  std::string e = error_of(sys, image(dir / "garbage.png"));
+  EXPECT_TRUE(has(e, "shot.json: /materials/skin/albedo/texture: cannot read texture")) << e;
+  EXPECT_TRUE(has(e, "garbage.png")) << e;
+  e = error_of(sys, image(dir / "missing.png"));
+  EXPECT_TRUE(has(e, "/materials/skin/albedo/texture: cannot read texture")) << e;
+  e = error_of(sys, image(dir / "ok.png", "sRGB-Textur"));
+  EXPECT_TRUE(has(e, "shot.json: /materials/skin/albedo/colorspace: unknown colour space \"sRGB-Textur\"")) << e;
+  EXPECT_TRUE(has(e, "srgb_texture")) << e;  // lists what the config has
+  e = error_of(sys, image(dir / "none.<UDIM>.png"));
+  EXPECT_TRUE(has(e, "/materials/skin/albedo/texture: no tile")) << e;
+  // open_all reports every problem of the shot at once.
+  std::vector<MaterialDesc> materials(2);
+  materials[0].albedo.texture = image(dir / "garbage.png");
+  materials[1].bump = image(dir / "ok.png", "nope");
+  materials[1].bump->location = "/materials/wax/bump";
+  try {
+    sys.open_all(materials);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& err) {
+    ASSERT_EQ(err.entries().size(), 2u);
+    EXPECT_EQ(err.entries()[0].location, "/materials/skin/albedo/texture");
+    EXPECT_EQ(err.entries()[1].location, "/materials/wax/bump/colorspace");
+  }
+}
+
+TEST(TextureSystem, CountsLookupsFromEveryThread) {
+  TempDir dir;
+  write_tx(dir / "p.tx", 16, 16, 3, pattern(16, 16));
+  TextureSystem sys(options(dir));
+  auto tex = sys.open(image(dir / "p.tx"));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 1000; ++i) tex->rgb({{float(i) / 1000, float(t) / 4}, {}, {}});
+    });
+  for (auto& t : threads) t.join();
+  tex->scalar({{0.5f, 0.5f}, {}, {}});
+  EXPECT_EQ(sys.lookups(), 4001u);
+  TextureStats s = sys.stats();
+  EXPECT_EQ(s.lookups, 4001u);
+  EXPECT_EQ(s.lookup_errors, 0u);
+  EXPECT_EQ(s.cache_mb, 64);
+  EXPECT_GT(s.bytes_read, 0);
+}
+
+TEST(TextureSystem, DefaultCacheFolder) {
+  {
+    test::EnvGuard a("DERMIS_TEXTURE_CACHE", std::string("/some/where"));
+    EXPECT_EQ(default_texture_cache_dir(), "/some/where");
+  }
+  test::EnvGuard a("DERMIS_TEXTURE_CACHE", std::nullopt);
+  test::EnvGuard x("XDG_CACHE_HOME", std::string("/xdg"));
+  EXPECT_EQ(default_texture_cache_dir(), "/xdg/dermis/textures");
+  test::EnvGuard y("XDG_CACHE_HOME", std::nullopt);
+  test::EnvGuard h("HOME", std::string("/home/u"));
+  EXPECT_EQ(default_texture_cache_dir(), "/home/u/.cache/dermis/textures");
+}
+
+}  // namespace
+}  // namespace dermis
