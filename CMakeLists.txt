@@ -40,6 +40,7 @@ endif()
 add_subdirectory(shading/material)
 add_subdirectory(src/scene)
 add_subdirectory(src/render)
+add_subdirectory(src/tools)
 add_subdirectory(src/io)
 add_subdirectory(src/app)
 

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "src/app/batch.h"
+#include "src/app/seams.h"
 #include "src/core/version.h"
 
 namespace {
@@ -52,11 +53,43 @@ int main(int argc, char** argv) {
   render->add_option("--seed", seed, "Random seed")->check(CLI::NonNegativeNumber);
   render->add_flag("--quiet", cmd.quiet, "No progress output");
   render->add_flag("!--no-preview", cmd.preview, "Do not write PNG previews");
+  dermis::SeamsCommand seams;
+  std::string seams_res;
+  int seams_frame = 0, seams_spp = 0;
+  auto* sc = app.add_subcommand("seams", "Find the seams between objects, render a frame and report which show.");
+  sc->add_option("shot", seams.shot, "Shot file (JSON, docs/scene-format.md)")->required();
+  sc->add_option("--frame", seams_frame, "Frame to render (default: the shot's first)");
+  sc->add_option("--spp", seams_spp, "Samples per pixel")->check(CLI::PositiveNumber);
+  sc->add_option("--res", seams_res, "Resolution WxH");
+  sc->add_option("-o,--output", seams.report, "Overlay PNG (default: the frame's output with .seams.png)");
+  sc->add_option("--z", seams.z, "z-score from which a seam is visible (default 4)")->check(CLI::PositiveNumber);
+  sc->add_option("--min-contrast", seams.min_contrast, "Relative contrast from which a seam is visible (default 0.01)")
+      ->check(CLI::NonNegativeNumber);
+  sc->add_option("--band", seams.band, "Seam band half-width in pixels (default 2)")->check(CLI::Range(0.5, 64.0));
+  sc->add_option("--tolerance", seams.tolerance,
+                 "Boundary matching tolerance relative to the scene size (default 1e-4)")
+      ->check(CLI::Range(1e-9, 0.1));
+  sc->add_option("--threads", seams.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  sc->add_flag("--quiet", seams.quiet, "No progress output");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     int code = app.exit(e);
     return code == 0 ? 0 : 2;  // usage errors exit 2
+  }
+  if (sc->parsed()) {
+    if (sc->count("--frame")) seams.frame = seams_frame;
+    if (seams_spp > 0) seams.spp = seams_spp;
+    if (!seams_res.empty()) {
+      int w, h;
+      if (!parse_res(seams_res, w, h)) {
+        std::fprintf(stderr, "dermis: --res: expected WxH with positive integers, got \"%s\"\n", seams_res.c_str());
+        return 2;
+      }
+      seams.width = w;
+      seams.height = h;
+    }
+    return dermis::run_seams(seams);
   }
   if (!output.empty()) cmd.output = output;
   if (spp > 0) cmd.spp = spp;

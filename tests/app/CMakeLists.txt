@@ -3,3 +3,9 @@ dermis_add_test(NAME app_test SOURCES cli_test.cpp subdiv_cli_test.cpp LIBS derm
 add_dependencies(app_test dermis)
 dermis_add_test(NAME feature_matrix_test SOURCES feature_matrix_test.cpp LIBS dermis_app nlohmann_json::nlohmann_json)
 add_dependencies(feature_matrix_test dermis)
+# `dermis seams` end to end (scenes written by the test, textures through OIIO) and the
+# seam finder of src/tools.
+dermis_add_test(NAME seams_test SOURCES seams_test.cpp LIBS dermis_tools OpenImageIO::OpenImageIO)
+add_dependencies(seams_test dermis)
+dermis_add_test(NAME texture_cli_test SOURCES texture_cli_test.cpp LIBS dermis_io OpenImageIO::OpenImageIO)
+add_dependencies(texture_cli_test dermis)

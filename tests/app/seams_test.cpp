@@ -1,0 +1,384 @@
+// `dermis seams` both ways: a sphere split into two meshes (its painted UDIM albedo cut at
+// the split too) is seamless when the halves share a subsurface set and shows its seam when
+// they do not; the same for a cube split into six one-face meshes. Plus the seam finder on
+// its own (which edges, which lengths) and the command's exit codes.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "src/tools/seams.h"
+
+namespace fs = std::filesystem;
+
+namespace dermis {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct CliResult {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// A scratch folder per test, removed afterwards.
+struct Scratch {
+  fs::path dir;
+  explicit Scratch(const std::string& name) {
+    dir = fs::temp_directory_path() / ("dermis_seams_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  // why: DERMIS_KEEP_SCRATCH=1 keeps the scenes and overlays for a look.
+  ~Scratch() {
+    if (!std::getenv("DERMIS_KEEP_SCRATCH")) fs::remove_all(dir);
+  }
+};
+
+CliResult run(const std::string& args, const fs::path& dir) {
+  const char* b = std::getenv("DERMIS_BIN");
+  const std::string bin = std::string(b ? b : "build/bin") + "/dermis";
+  // why: converted textures go to the test's own cache, never the user's.
+  const std::string cmd = "DERMIS_TEXTURE_CACHE=" + (dir / "cache").string() + " " + bin + " " + args + " >" +
+                          (dir / "stdout").string() + " 2>" + (dir / "stderr").string() + " </dev/null";
+  const int st = std::system(cmd.c_str());
+  CliResult r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.out = slurp(dir / "stdout");
+  r.err = slurp(dir / "stderr");
+  return r;
+}
+
+/// One row of the seams table.
+struct Row {
+  std::string objects, verdict;
+  double z = 0, contrast = 0;
+  bool measured = false;
+};
+
+/// Parses the table rows (the columns from the right: length, view px, contrast, z, verdict).
+std::vector<Row> rows_of(const std::string& out) {
+  std::vector<Row> rows;
+  std::istringstream in(out);
+  std::string line;
+  bool table = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("seam ", 0) == 0 && line.find("verdict") != std::string::npos) {
+      table = true;
+      continue;
+    }
+    if (!table) continue;
+    std::istringstream ls(line);
+    std::vector<std::string> tok;
+    for (std::string t; ls >> t;) tok.push_back(t);
+    // A row: "N  a | b  set ... verdict"; the summary line after the table is not one.
+    if (tok.size() < 9 || tok[0].find_first_not_of("0123456789") != std::string::npos || tok[2] != "|") {
+      table = false;
+      continue;
+    }
+    Row r;
+    r.verdict = tok.back();
+    const std::string z = tok[tok.size() - 2], c = tok[tok.size() - 3];
+    r.measured = z != "-";
+    if (r.measured) {
+      r.z = std::stod(z);
+      r.contrast = std::stod(c.substr(0, c.size() - 1));
+    }
+    r.objects = tok[1] + " " + tok[2] + " " + tok[3];
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// --- scene writing --------------------------------------------------------------------
+
+struct Obj {
+  std::vector<std::array<double, 3>> v, vn;
+  std::vector<std::array<double, 2>> vt;
+  std::vector<std::array<int, 9>> f;  // triangles: v/vt/vn per corner (1-based)
+  void write(const fs::path& p) const {
+    std::ofstream o(p);
+    o.precision(9);
+    for (auto& x : v) o << "v " << x[0] << " " << x[1] << " " << x[2] << "\n";
+    for (auto& x : vt) o << "vt " << x[0] << " " << x[1] << "\n";
+    for (auto& x : vn) o << "vn " << x[0] << " " << x[1] << " " << x[2] << "\n";
+    for (auto& t : f)
+      o << "f " << t[0] << "/" << t[1] << "/" << t[2] << " " << t[3] << "/" << t[4] << "/" << t[5] << " " << t[6] << "/"
+        << t[7] << "/" << t[8] << "\n";
+  }
+};
+
+/// The point of the unit sphere at longitude `lon` and latitude `lat` (from the equator).
+std::array<double, 3> sphere_point(double lon, double lat) {
+  return {std::cos(lat) * std::sin(lon), std::sin(lat), std::cos(lat) * std::cos(lon)};
+}
+
+/// The latitude rows [row0, row1) of a UV sphere (rows of nlat from the south pole), with
+/// the UDIM layout cut at the equator: the northern hemisphere in tile 1001, the southern
+/// in 1002. Positions are computed from the same (lon, lat) grid on both sides of a cut.
+Obj sphere_rows(int nlon, int nlat, int row0, int row1) {
+  Obj m;
+  auto vid = [&](int i, int j) {  // j in [row0, row1]
+    return (j - row0) * (nlon + 1) + i + 1;
+  };
+  for (int j = row0; j <= row1; ++j)
+    for (int i = 0; i <= nlon; ++i) {
+      const double lon = 2 * kPi * double(i % nlon) / nlon, lat = -kPi / 2 + kPi * double(j) / nlat;
+      m.v.push_back(sphere_point(lon, lat));
+      m.vn.push_back(sphere_point(lon, lat));
+    }
+  // UVs per hemisphere: both tiles hold v = 0 .. 1 from the pole (or equator) up.
+  auto uv_id = [&](int i, int j, bool north) {
+    const int half = nlat / 2;
+    const int jj = north ? j - half : j;  // rows within the hemisphere, 0 .. half
+    return (north ? 0 : (half + 1) * (nlon + 1)) + jj * (nlon + 1) + i + 1;
+  };
+  const int half = nlat / 2;
+  for (int hemi = 0; hemi < 2; ++hemi)
+    for (int jj = 0; jj <= half; ++jj)
+      for (int i = 0; i <= nlon; ++i) {
+        const bool north = hemi == 0;
+        m.vt.push_back({double(i) / nlon + (north ? 0.0 : 1.0), double(jj) / half});
+      }
+  for (int j = row0; j < row1; ++j)
+    for (int i = 0; i < nlon; ++i) {
+      const bool north = j >= half;
+      const int a = vid(i, j), b = vid(i + 1, j), c = vid(i + 1, j + 1), d = vid(i, j + 1);
+      const int ta = uv_id(i, j, north), tb = uv_id(i + 1, j, north), tc = uv_id(i + 1, j + 1, north),
+                td = uv_id(i, j + 1, north);
+      m.f.push_back({a, ta, a, b, tb, b, c, tc, c});
+      m.f.push_back({a, ta, a, c, tc, c, d, td, d});
+    }
+  return m;
+}
+
+/// The albedo painted on the sphere, a smooth function of the 3D point (so that the two
+/// UV islands agree where they meet).
+std::array<float, 3> paint(const std::array<double, 3>& p) {
+  const double s = 0.5 + 0.5 * std::sin(4 * p[0] + 1) * std::sin(3 * p[1] + 0.5) * std::sin(4 * p[2] + 2);
+  return {float(0.85 - 0.25 * s), float(0.55 - 0.25 * s), float(0.45 - 0.2 * s)};
+}
+
+/// UDIM tile of one hemisphere, painted from the 3D point of each texel's centre.
+void write_tile(const fs::path& p, bool north, int w, int h) {
+  std::vector<float> px(size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double u = (x + 0.5) / w, v = 1.0 - (y + 0.5) / h;  // row 0 is v = 1
+      const double lat = north ? v * kPi / 2 : -kPi / 2 + v * kPi / 2;
+      const auto c = paint(sphere_point(2 * kPi * u, lat));
+      for (int k = 0; k < 3; ++k) px[(size_t(y) * w + x) * 3 + k] = c[size_t(k)];
+    }
+  auto out = OIIO::ImageOutput::create(p.string());
+  ASSERT_TRUE(out);
+  ASSERT_TRUE(out->open(p.string(), OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::UINT8)));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+  out->close();
+}
+
+std::string skin(const std::string& set, const std::string& albedo) {
+  return R"({"type": "subsurface", "albedo": )" + albedo +
+         R"(, "radius": [0.25, 0.12, 0.06], "ior": 1.4, "sss_set": ")" + set + R"("})";
+}
+
+std::string shot_text(const std::string& materials, const std::string& objects, const std::string& eye) {
+  return R"({"version": 1,
+  "render": {"resolution": [96, 96], "spp": 24, "seed": 3, "output": "out/f.####.exr"},
+  "camera": {"fov": 34, "look_at": {"eye": )" +
+         eye + R"(, "target": [0, 0, 0], "up": [0, 1, 0]}},
+  "lights": [
+    {"type": "sphere", "center": [2.5, 3, 4], "radius": 0.6, "intensity": 10},
+    {"type": "environment", "intensity": 0.35}],
+  "materials": {)" +
+         materials + R"(},
+  "objects": [)" +
+         objects + "]}";
+}
+
+/// The sphere split at the equator into two meshes, with halves in sets `north_set` and
+/// `south_set`; also the sphere as one mesh with the same UVs.
+fs::path write_sphere_shot(const fs::path& dir, const std::string& north_set, const std::string& south_set,
+                           bool one_mesh = false) {
+  const int nlon = 64, nlat = 32;
+  if (one_mesh)
+    sphere_rows(nlon, nlat, 0, nlat).write(dir / "sphere.obj");
+  else {
+    sphere_rows(nlon, nlat, nlat / 2, nlat).write(dir / "north.obj");
+    sphere_rows(nlon, nlat, 0, nlat / 2).write(dir / "south.obj");
+  }
+  write_tile(dir / "paint.1001.png", true, 128, 64);
+  write_tile(dir / "paint.1002.png", false, 128, 64);
+  const std::string tex = R"({"texture": "paint.<UDIM>.png"})";
+  std::string materials = "\"north\": " + skin(north_set, tex) + ", \"south\": " + skin(south_set, tex);
+  std::string objects = one_mesh ? R"({"name": "sphere", "mesh": "sphere.obj", "material": "north"})"
+                                 : R"({"name": "north", "mesh": "north.obj", "material": "north"},
+                    {"name": "south", "mesh": "south.obj", "material": "south"})";
+  const fs::path shot = dir / "shot.json";
+  std::ofstream(shot) << shot_text(materials, objects, "[0, 1.2, 4.2]");
+  return shot;
+}
+
+TEST(Seams, SplitSphereIsSeamlessInOneSetAndShowsInTwo) {
+  Scratch s("sphere");
+  // One mesh: no seam at all.
+  CliResult one = run("seams " + write_sphere_shot(s.dir, "skin", "skin", true).string() + " --quiet", s.dir);
+  EXPECT_EQ(one.code, 0) << one.out << one.err;
+  EXPECT_NE(one.out.find("0 seams"), std::string::npos) << one.out;
+
+  // Two halves, one set: seamless.
+  fs::remove(s.dir / "sphere.obj");
+  CliResult joined = run("seams " + write_sphere_shot(s.dir, "skin", "skin").string() + " --quiet", s.dir);
+  EXPECT_EQ(joined.code, 0) << joined.out << joined.err;
+  std::vector<Row> rj = rows_of(joined.out);
+  ASSERT_EQ(rj.size(), 1u) << joined.out;
+  EXPECT_TRUE(rj[0].measured) << joined.out;
+  EXPECT_LT(std::abs(rj[0].z), 4) << joined.out;
+  EXPECT_EQ(rj[0].verdict, "seamless");
+  EXPECT_TRUE(fs::exists(s.dir / "out" / "f.0001.seams.png"));
+
+  // Two halves, two sets: the probes stop at the cut and the seam shows.
+  CliResult split = run("seams " + write_sphere_shot(s.dir, "north", "south").string() + " --quiet", s.dir);
+  EXPECT_EQ(split.code, 3) << split.out << split.err;
+  std::vector<Row> rs = rows_of(split.out);
+  ASSERT_EQ(rs.size(), 1u) << split.out;
+  EXPECT_GT(std::abs(rs[0].z), 6) << split.out;
+  EXPECT_LT(rs[0].contrast, 0) << split.out;  // light lost at the cut: darker
+  EXPECT_EQ(rs[0].verdict, "VISIBLE");
+  std::cout << "sphere, one set:\n" << joined.out << "sphere, two sets:\n" << split.out;
+}
+
+/// The six faces of the cube [-0.6, 0.6]^3, one mesh each, as grids of n x n quads with
+/// their own [0, 1]^2 UVs.
+void write_cube_faces(const fs::path& dir, int n) {
+  const double h = 0.6;
+  for (int face = 0; face < 6; ++face) {
+    const int axis = face / 2;
+    const double sign = face % 2 ? -1 : 1;
+    Obj m;
+    const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+    std::array<double, 3> nrm{0, 0, 0};
+    nrm[size_t(axis)] = sign;
+    m.vn.push_back(nrm);
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        std::array<double, 3> p{};
+        p[size_t(axis)] = sign * h;
+        p[size_t(a1)] = -h + 2 * h * i / n;
+        p[size_t(a2)] = -h + 2 * h * j / n;
+        m.v.push_back(p);
+        m.vt.push_back({double(i) / n, double(j) / n});
+      }
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        int a = j * (n + 1) + i + 1, b = a + 1, c = a + n + 2, d = a + n + 1;
+        // why: wind every face outward (the +axis faces by a1 x a2, the others reversed).
+        if (sign < 0) std::swap(b, d);
+        m.f.push_back({a, a, 1, b, b, 1, c, c, 1});
+        m.f.push_back({a, a, 1, c, c, 1, d, d, 1});
+      }
+    m.write(dir / ("face" + std::to_string(face) + ".obj"));
+  }
+}
+
+fs::path write_cube_shot(const fs::path& dir, bool one_set) {
+  write_cube_faces(dir, 12);
+  std::string materials, objects;
+  for (int f = 0; f < 6; ++f) {
+    std::string name = "f";
+    name += std::to_string(f);
+    if (f) materials += ", ";
+    materials += "\"" + name + "\": " + skin(one_set ? "cube" : name, "[0.8, 0.6, 0.5]");
+    objects += std::string(f ? ", " : "") + R"({"name": ")" + name + R"(", "mesh": "face)" + std::to_string(f) +
+               R"(.obj", "material": ")" + name + "\"}";
+  }
+  const fs::path shot = dir / "shot.json";
+  std::ofstream(shot) << shot_text(materials, objects, "[2.6, 2.2, 3.4]");
+  return shot;
+}
+
+TEST(Seams, CubeOfSixFacesBothWays) {
+  Scratch s("cube");
+  CliResult joined = run("seams " + write_cube_shot(s.dir, true).string() + " --quiet", s.dir);
+  std::vector<Row> rj = rows_of(joined.out);
+  EXPECT_EQ(rj.size(), 12u) << joined.out;  // every edge of the cube
+  int measured = 0;
+  for (const Row& r : rj) {
+    if (!r.measured) continue;
+    ++measured;
+    EXPECT_LT(std::abs(r.z), 4) << joined.out;
+  }
+  EXPECT_EQ(measured, 3) << joined.out;  // the edges between the three faces in view
+  EXPECT_EQ(joined.code, 0) << joined.out << joined.err;
+
+  CliResult split = run("seams " + write_cube_shot(s.dir, false).string() + " --quiet", s.dir);
+  EXPECT_EQ(split.code, 3) << split.out << split.err;
+  std::vector<Row> rs = rows_of(split.out);
+  ASSERT_EQ(rs.size(), 12u) << split.out;
+  int visible = 0;
+  for (const Row& r : rs)
+    if (r.measured) {
+      EXPECT_GT(std::abs(r.z), 6) << split.out;
+      visible += r.verdict == "VISIBLE";
+    }
+  EXPECT_EQ(visible, 3) << split.out;
+  std::cout << "cube, one set:\n" << joined.out << "cube, six sets:\n" << split.out;
+}
+
+TEST(Seams, FinderMatchesSharedBoundariesOnly) {
+  // Two unit squares side by side (shared edge x = 1), a third touching only at a corner,
+  // and a fourth overlapping the second's right edge over half its length.
+  auto square = [](double x0, double y0, double w, double hgt) {
+    SeamMesh m;
+    m.positions = {{float(x0), float(y0), 0},
+                   {float(x0 + w), float(y0), 0},
+                   {float(x0 + w), float(y0 + hgt), 0},
+                   {float(x0), float(y0 + hgt), 0}};
+    m.indices = {0, 1, 2, 0, 2, 3};
+    return m;
+  };
+  std::vector<SeamMesh> meshes = {square(0, 0, 1, 1), square(1, 0, 1, 1), square(-1, -1, 1, 1)};
+  // The second square again, with its right edge diced into two and split vertices inside.
+  SeamMesh d;
+  d.positions = {{2, 0, 0}, {3, 0, 0}, {3, 1, 0}, {2, 1, 0}, {2, 0.5f, 0}, {2, 0.5f, 0}};
+  d.indices = {0, 1, 4, 1, 2, 5, 2, 3, 5};
+  meshes.push_back(d);
+  std::vector<Seam> seams = find_seams(meshes, 1e-5);
+  ASSERT_EQ(seams.size(), 2u);
+  EXPECT_EQ(seams[0].a, 0u);
+  EXPECT_EQ(seams[0].b, 1u);
+  EXPECT_NEAR(seams[0].length, 1.0, 1e-6);
+  EXPECT_EQ(seams[1].a, 1u);
+  EXPECT_EQ(seams[1].b, 3u);
+  EXPECT_NEAR(seams[1].length, 1.0, 1e-6);  // the whole edge: both halves of 3's diced edge lie on it
+  // Beyond the tolerance nothing matches.
+  meshes[1] = square(1.001, 0, 1, 1);
+  EXPECT_EQ(find_seams(meshes, 1e-5).size(), 0u);
+  EXPECT_EQ(find_seams(meshes, 2e-3).size(), 2u);  // a looser tolerance finds both again
+}
+
+TEST(Seams, BadInputExitsTwo) {
+  Scratch s("bad");
+  EXPECT_EQ(run("seams", s.dir).code, 2);
+  EXPECT_EQ(run("seams " + (s.dir / "missing.json").string(), s.dir).code, 2);
+  const fs::path shot = write_sphere_shot(s.dir, "skin", "skin");
+  CliResult r = run("seams " + shot.string() + " --z -1", s.dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--z"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace dermis
