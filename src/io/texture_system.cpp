@@ -156,7 +156,8 @@ std::vector<std::pair<int, std::string>> texture_files(const std::string& path) 
   const std::string prefix = name.substr(0, k), suffix = name.substr(k + 6);
   std::vector<std::pair<int, std::string>> tiles;
   std::error_code ec;
-  for (fs::directory_iterator it(file.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
+  const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string n = it->path().filename().string();
     if (n.size() != prefix.size() + 4 + suffix.size() || n.compare(0, prefix.size(), prefix) != 0 ||
         n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0)

@@ -603,7 +603,9 @@ void ShotParser::check_texture_path(const std::string& path, const std::string& 
     std::string prefix = name.substr(0, at), suffix = name.substr(at + 6);
     std::error_code ec;
     bool any = false;
-    for (fs::directory_iterator it(file.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
+    // why: a bare file name lives in the working directory ("" is not a directory).
+    const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
       std::string n = it->path().filename().string();
       if (n.size() != prefix.size() + 4 + suffix.size() || n.compare(0, prefix.size(), prefix) != 0 ||
           n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0)

@@ -20,6 +20,7 @@
 #include "tests/io/io_test_util.h"
 
 namespace OCIO = OCIO_NAMESPACE;
+namespace fs = std::filesystem;
 
 namespace dermis {
 namespace {
@@ -197,6 +198,12 @@ TEST(TextureSystem, UdimPicksTheTileOfTheUv) {
   TextureStats s = sys.stats();
   EXPECT_EQ(s.files, 3);
   EXPECT_EQ(s.converted, 3);
+  // A bare file name is in the working directory.
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir.path());
+  auto bare = sys.open(image("paint.<UDIM>.png", "Raw"));
+  fs::current_path(cwd);
+  EXPECT_NEAR(bare->rgb({{1.5f, 0.5f}, {}, {}}).g, 1, 1e-3);
 }
 
 TEST(TextureSystem, ConvertsOncePerContent) {
