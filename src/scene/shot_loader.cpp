@@ -26,11 +26,11 @@ using scene_detail::Reader;
 
 const std::vector<std::string> kTopKeys = {"$schema", "version",   "render",  "camera",
                                            "lights",  "materials", "objects", "color"};
-const std::vector<std::string> kRenderKeys = {"resolution", "spp",    "max_depth",     "rr_depth",
-                                              "seed",       "filter", "output",        "aovs",
-                                              "frames",     "fps",    "max_triangles", "texture_cache_mb"};
+const std::vector<std::string> kRenderKeys = {
+    "resolution", "spp", "max_depth",     "rr_depth",        "seed",    "filter",          "output", "aovs",
+    "frames",     "fps", "max_triangles", "noise_threshold", "min_spp", "texture_cache_mb"};
 const std::vector<std::string> kFilterTypes = {"blackman-harris", "gaussian", "box"};
-const std::vector<std::string> kAovs = {"albedo", "N", "Z", "motion", "sss"};
+const std::vector<std::string> kAovs = {"albedo", "N", "Z", "motion", "sss", "samples"};
 const std::vector<std::string> kCameraKeys = {"type",           "fov",     "look_at",       "matrix",   "aperture",
                                               "focus_distance", "shutter", "shutter_curve", "animation"};
 const std::vector<std::string> kLightTypes = {"quad", "sphere", "distant", "environment"};
@@ -207,6 +207,9 @@ void ShotParser::parse_render(const Json& j, const std::string& p) {
     int64_t n = 0;
     if (r_.read_int64(v, q, n, Range::at_least(1))) rs.max_triangles = uint64_t(n);
   });
+  opt(j, p, "noise_threshold",
+      [&](const Json& v, const std::string& q) { r_.read_float(v, q, rs.noise_threshold, Range::closed(0, 1)); });
+  opt(j, p, "min_spp", [&](const Json& v, const std::string& q) { r_.read_int(v, q, rs.min_spp, Range::at_least(1)); });
   opt(j, p, "texture_cache_mb", [&](const Json& v, const std::string& q) {
     // why: below a few tiles per texture the cache thrashes; 1 TiB is beyond any machine.
     r_.read_int(v, q, rs.texture_cache_mb, Range::closed(16, 1 << 20));
