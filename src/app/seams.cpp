@@ -1,6 +1,7 @@
 #include "src/app/seams.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
@@ -94,12 +95,20 @@ int run_seams(const SeamsCommand& cmd) {
     fo.threads = cmd.threads;
     fo.on_tile = [&](int d, int t) { progress.update(d, 2 * t); };
     FrameStats s1, s2;
-    scene->settings.spp = std::max(1, spp / 2);
-    Image first = render_frame(*scene, fo, &s1);
+    std::unique_ptr<RenderScene> other;
+    if (const char* alt = std::getenv("DERMIS_SEAMS_IMAGE_SHOT")) {
+      Shot s2 = load_shot(alt);
+      apply_overrides(cmd, s2, frame);
+      other = build_render_scene(s2, frame, [](const std::string& p) { return read_image(p); },
+                                 make_materials(s2.materials, textures.loader()));
+    }
+    RenderScene* rs = other ? other.get() : scene.get();
+    rs->settings.spp = std::max(1, spp / 2);
+    Image first = render_frame(*rs, fo, &s1);
     fo.on_tile = [&](int d, int t) { progress.update(t + d, 2 * t); };
-    scene->settings.seed = hash_values(shot.render.seed, 0x5ea35ULL);
-    scene->settings.spp = std::max(1, spp - spp / 2);
-    Image second = render_frame(*scene, fo, &s2);
+    rs->settings.seed = hash_values(shot.render.seed, 0x5ea35ULL);
+    rs->settings.spp = std::max(1, spp - spp / 2);
+    Image second = render_frame(*rs, fo, &s2);
     if (std::string e = textures.first_lookup_error(); !e.empty()) throw RenderFailure("texture lookups failed: " + e);
     progress.finish(fmt::format("rendered in {} at {} spp (two independent halves)",
                                 format_duration(s1.seconds + s2.seconds), spp));

@@ -18,6 +18,7 @@ namespace {
 struct Edge {
   Vec3 p, q;
   uint32_t object;
+  Vec3 n;  ///< unit normal of the edge's triangle
 };
 
 uint64_t bits(float f) {
@@ -51,11 +52,16 @@ void boundary_edges(const SeamMesh& m, uint32_t object, std::vector<Edge>& out) 
       if (a != b) ++count[key(a, b)];
     }
   // why: iterate triangles again (not the hash map) so that the order is deterministic.
-  for (size_t t = 0; t + 2 < m.indices.size(); t += 3)
+  for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+    const Vec3 p0 = m.positions[m.indices[t]], p1 = m.positions[m.indices[t + 1]], p2 = m.positions[m.indices[t + 2]];
+    const Vec3 c = cross(p1 - p0, p2 - p0);
+    const float l = length(c);
+    const Vec3 n = l > 0 ? c / l : Vec3{};
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = weld[m.indices[t + k]], b = weld[m.indices[t + (k + 1) % 3]];
-      if (a != b && count[key(a, b)] == 1) out.push_back({m.positions[a], m.positions[b], object});
+      if (a != b && count[key(a, b)] == 1) out.push_back({m.positions[a], m.positions[b], object, n});
     }
+  }
 }
 
 double point_segment_distance(Vec3 x, Vec3 p, Vec3 q) {
@@ -161,6 +167,7 @@ std::vector<Seam> find_seams(const std::vector<SeamMesh>& meshes, double toleran
       s.b = other;
       s.segments.push_back(e.p);
       s.segments.push_back(e.q);
+      s.normals.push_back(e.n);
       s.length += double(length(e.q - e.p));
     }
   }
@@ -204,7 +211,8 @@ std::vector<int> object_id_map(const RenderScene& scene, int width, int height) 
   return ids;
 }
 
-std::vector<Vec2> visible_seam_points(const RenderScene& scene, const Seam& seam, int width, int height) {
+std::vector<Vec2> visible_seam_points(const RenderScene& scene, const Seam& seam, int width, int height,
+                                      float min_cos) {
   std::vector<Vec2> out;
   const Camera& cam = *scene.camera;
   const Vec3 eye = cam.camera_to_world(0.5f).point({0, 0, 0});
@@ -222,11 +230,15 @@ std::vector<Vec2> visible_seam_points(const RenderScene& scene, const Seam& seam
       const Vec3 to = x - eye;
       const float dist = length(to);
       if (!(dist > 0)) continue;
-      Ray ray{eye, to / dist, 0.0f, dist, 0.5f};
+      Ray ray{eye, to / dist, 0.0f, dist * 1.001f, 0.5f};
       // why: the seam lies on the surfaces themselves; a hit within 0.1 % of the distance
       // (float error, the other side's facets) is the seam, not an occluder.
       auto h = scene.accel.intersect(ray);
       if (h && h->t < dist * 0.999f) continue;
+      // The surface's normal there: the hit's, or (a ray through the very edge may slip
+      // between its triangles) that of a's triangle on the edge.
+      const Vec3 n = h ? scene.accel.surface(*h, ray).ng : seam.normals[i / 2];
+      if (std::abs(dot(n, ray.d)) < min_cos) continue;
       out.push_back(r);
     }
   }

@@ -46,6 +46,7 @@ struct SeamMesh {
 struct Seam {
   uint32_t a = 0, b = 0;
   std::vector<Vec3> segments;  ///< 2 per edge: boundary edges of a lying on b's boundary
+  std::vector<Vec3> normals;   ///< 1 per edge: the unit normal of a's triangle on that edge
   double length = 0;           ///< scene units
 };
 
@@ -83,9 +84,13 @@ struct SeamContrast {
 /// Which object each pixel's centre sees (a pinhole ray at mid-shutter), -1 for none.
 std::vector<int> object_id_map(const RenderScene& scene, int width, int height);
 
-/// The raster points (pixels, y down) sampling the visible part of the seam: unoccluded
-/// from the camera (pinhole at mid-shutter) and inside the frame.
-std::vector<Vec2> visible_seam_points(const RenderScene& scene, const Seam& seam, int width, int height);
+/// The raster points (pixels, y down) sampling the visible part of the seam: inside the
+/// frame, unoccluded from the camera (pinhole at mid-shutter), and where the surface at the
+/// seam faces the camera by at least `min_cos` (cosine of the angle between the view ray
+/// and the normal): near a silhouette the shading changes quickly across a few pixels, so
+/// bands there measure the surface's curvature rather than the seam.
+std::vector<Vec2> visible_seam_points(const RenderScene& scene, const Seam& seam, int width, int height,
+                                      float min_cos = 0.3f);
 
 /// The contrast of a seam from its visible points, the object id map and two independent
 /// renders of the frame (R, G, B first).
