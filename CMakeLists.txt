@@ -37,6 +37,7 @@ add_subdirectory(shading/bssrdf)
 add_subdirectory(shading/material)
 add_subdirectory(src/scene)
 add_subdirectory(src/render)
+add_subdirectory(src/tools)
 add_subdirectory(src/io)
 add_subdirectory(src/app)
 

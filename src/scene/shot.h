@@ -44,6 +44,8 @@ struct RenderSettings {
   float noise_threshold = 0;
   /// Samples every pixel takes before adaptive sampling may stop it; 0 = max(16, spp / 16).
   int min_spp = 0;
+  /// Bound of the in-memory texture tile cache in MiB (OpenImageIO's max_memory_MB).
+  int texture_cache_mb = 1024;
 };
 
 struct CameraDesc {
@@ -111,6 +113,9 @@ struct TextureDesc {
   TextureWrap wrap = TextureWrap::Periodic;
   CheckerDesc checker;   ///< Kind::Checker
   std::string location;  ///< JSON pointer of the texture object, for later errors
+  /// A scalar input (bump, roughness, scale): numbers, not colours, so an image without a
+  /// `colorspace` is read raw rather than by its file type's default.
+  bool data = false;
 };
 
 /// A material input: a constant `value`, or a texture (then `value` is what the format

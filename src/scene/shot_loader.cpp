@@ -29,9 +29,9 @@ using scene_detail::Reader;
 
 const std::vector<std::string> kTopKeys = {"$schema", "version",   "render",  "camera",
                                            "lights",  "materials", "objects", "color"};
-const std::vector<std::string> kRenderKeys = {"resolution", "spp",  "max_depth", "rr_depth", "seed",         "filter",
-                                              "output",     "aovs", "frames",    "fps",      "max_triangles",
-                                              "noise_threshold", "min_spp"};
+const std::vector<std::string> kRenderKeys = {
+    "resolution", "spp", "max_depth",     "rr_depth",        "seed",    "filter",          "output", "aovs",
+    "frames",     "fps", "max_triangles", "noise_threshold", "min_spp", "texture_cache_mb"};
 const std::vector<std::string> kFilterTypes = {"blackman-harris", "gaussian", "box"};
 const std::vector<std::string> kAovs = {"albedo", "N", "Z", "motion", "sss", "samples"};
 const std::vector<std::string> kCameraKeys = {"type",           "fov",     "look_at",       "matrix",   "aperture",
@@ -233,6 +233,10 @@ void ShotParser::parse_render(const Json& j, const std::string& p) {
   opt(j, p, "noise_threshold",
       [&](const Json& v, const std::string& q) { r_.read_float(v, q, rs.noise_threshold, Range::closed(0, 1)); });
   opt(j, p, "min_spp", [&](const Json& v, const std::string& q) { r_.read_int(v, q, rs.min_spp, Range::at_least(1)); });
+  opt(j, p, "texture_cache_mb", [&](const Json& v, const std::string& q) {
+    // why: below a few tiles per texture the cache thrashes; 1 TiB is beyond any machine.
+    r_.read_int(v, q, rs.texture_cache_mb, Range::closed(16, 1 << 20));
+  });
 }
 
 void ShotParser::parse_filter(const Json& j, const std::string& p) {
@@ -599,6 +603,7 @@ void ShotParser::parse_bump(const Json& j, const std::string& p, MaterialDesc& m
       r_.error(k, "expected a texture object {\"texture\": \"height.tx\"}, got " + scene_detail::describe_value(v));
       return;
     }
+    t.data = true;
     if (parse_texture(v, k, t, false)) m.bump = t;
   });
   opt(j, p, "bump_scale", [&](const Json& v, const std::string& k) {
@@ -653,6 +658,7 @@ void ShotParser::read_color_param(const Json& v, const std::string& k, Param<Rgb
 void ShotParser::read_float_param(const Json& v, const std::string& k, Param<float>& out, Range r) {
   if (v.is_object()) {
     TextureDesc t;
+    t.data = true;
     if (parse_texture(v, k, t, false)) out.texture = t;
     return;
   }
@@ -687,7 +693,9 @@ void ShotParser::check_texture_path(const std::string& path, const std::string& 
     std::string prefix = name.substr(0, at), suffix = name.substr(at + 6);
     std::error_code ec;
     bool any = false;
-    for (fs::directory_iterator it(file.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
+    // why: a bare file name lives in the working directory ("" is not a directory).
+    const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
       std::string n = it->path().filename().string();
       if (n.size() != prefix.size() + 4 + suffix.size() || n.compare(0, prefix.size(), prefix) != 0 ||
           n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0)
