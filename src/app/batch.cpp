@@ -23,15 +23,14 @@ std::string preview_path(const std::string& exr) {
   return p.string();
 }
 
-void apply_overrides(const RenderCommand& cmd, Shot& shot) {
+void apply_overrides(const RenderOverrides& o, Shot& shot) {
   RenderSettings& r = shot.render;
-  if (cmd.output) r.output = std::filesystem::absolute(*cmd.output).string();
-  if (cmd.spp) r.spp = *cmd.spp;
-  if (cmd.width) r.width = *cmd.width;
-  if (cmd.height) r.height = *cmd.height;
-  if (cmd.frame_start) r.frame_start = *cmd.frame_start;
-  if (cmd.frame_end) r.frame_end = *cmd.frame_end;
-  if (cmd.seed) r.seed = *cmd.seed;
+  if (o.output) r.output = std::filesystem::absolute(*o.output).string();
+  if (o.spp) r.spp = *o.spp;
+  if (o.width) r.width = *o.width;
+  if (o.height) r.height = *o.height;
+  if (!o.frames.empty()) r.frame_start = o.frames.front(), r.frame_end = o.frames.back();
+  if (o.seed) r.seed = *o.seed;
 }
 
 }  // namespace
@@ -39,17 +38,20 @@ void apply_overrides(const RenderCommand& cmd, Shot& shot) {
 int run_render(const RenderCommand& cmd) {
   try {
     Shot shot = load_shot(cmd.shot);
-    apply_overrides(cmd, shot);
+    apply_overrides(cmd.overrides, shot);
     // Validate the colour pipeline before spending time on a render.
     DisplayTransform display(shot.color);
     auto load_image = [](const std::string& p) { return read_image(p); };
     // A static shot is built once; an animated one per frame (its geometry at the shutter).
     bool animated = shot_is_animated(shot);
     std::unique_ptr<RenderScene> scene;
-    int nframes = shot.render.frame_end - shot.render.frame_start + 1;
-    for (int f = shot.render.frame_start; f <= shot.render.frame_end; ++f) {
-      std::string label = nframes > 1 ? fmt::format("frame {} ({}/{})", f, f - shot.render.frame_start + 1, nframes)
-                                      : fmt::format("frame {}", f);
+    std::vector<int> frames = cmd.overrides.frames;
+    if (frames.empty())
+      for (int f = shot.render.frame_start; f <= shot.render.frame_end; ++f) frames.push_back(f);
+    const size_t nframes = frames.size();
+    for (size_t i = 0; i < nframes; ++i) {
+      const int f = frames[i];
+      std::string label = nframes > 1 ? fmt::format("frame {} ({}/{})", f, i + 1, nframes) : fmt::format("frame {}", f);
       if (!scene || animated) scene = build_render_scene(shot, f, load_image);
       Progress progress(label, cmd.quiet);
       FrameOptions fo;
