@@ -170,12 +170,14 @@ struct Shot {
 /// Parse and validate a shot file. Throws dermis::Error listing every problem found, each
 /// with the file and the JSON pointer (or line:col for malformed JSON). Referenced files
 /// (meshes, environment maps, OCIO config) must exist. A missing or unreadable shot file is
-/// one Error with an empty location.
-Shot load_shot(const std::string& path);
+/// one Error with an empty location. Non-empty `frames` (ascending, e.g. from the command
+/// line) replace the shot's frame range before the checks that depend on it: a mesh
+/// sequence must have the files those frames need.
+Shot load_shot(const std::string& path, const std::vector<int>& frames = {});
 
 /// As load_shot, from text already in memory; `path` names the file in messages and its
 /// directory is the base of relative paths (it need not exist).
-Shot parse_shot(const std::string& text, const std::string& path);
+Shot parse_shot(const std::string& text, const std::string& path, const std::vector<int>& frames = {});
 
 /// The output path of `frame`. Every run of '#' is replaced by the frame zero-padded to the
 /// run's length (printf "%0*d": frame -3 with "####" gives "-003"). A pattern without '#'

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "src/scene/json_reader.h"
@@ -67,7 +68,7 @@ bool ends_with_nocase(const std::string& s, const std::string& suffix) {
 
 class ShotParser {
  public:
-  ShotParser(Reader& r, Shot& shot) : r_(r), shot_(shot) {}
+  ShotParser(Reader& r, Shot& shot, const std::vector<int>& frames) : r_(r), shot_(shot), frames_(frames) {}
   void parse(const Json& root);
 
  private:
@@ -118,6 +119,7 @@ class ShotParser {
 
   Reader& r_;
   Shot& shot_;
+  const std::vector<int>& frames_;  // command-line frames (ascending), replacing the shot's range
   std::map<std::string, int> material_index_;
   std::vector<std::string> material_names_;  // file order, for messages
   bool output_set_ = false;
@@ -143,6 +145,8 @@ void ShotParser::parse(const Json& root) {
     r_.read_string(v, q, s, true);
   });
   opt(root, "", "render", [&](const Json& v, const std::string& q) { parse_render(v, q); });
+  // why: before the checks that depend on the range (mesh sequences' files).
+  if (!frames_.empty()) shot_.render.frame_start = frames_.front(), shot_.render.frame_end = frames_.back();
   opt(root, "", "camera", [&](const Json& v, const std::string& q) { parse_camera(v, q); });
   opt(root, "", "lights", [&](const Json& v, const std::string& q) { parse_lights(v, q); });
   opt(root, "", "materials", [&](const Json& v, const std::string& q) { parse_materials(v, q); });
@@ -761,10 +765,17 @@ bool ShotParser::parse_key(const Json& j, const std::string& p, TransformKey& ke
 void ShotParser::check_sequence(const std::string& pattern, const std::string& p) {
   // why: the frames a render needs are those its shutter touches, rounded outwards.
   const RenderSettings& rs = shot_.render;
-  int first = int(std::floor(float(rs.frame_start) + shot_.camera.shutter_open));
-  int last = int(std::ceil(float(rs.frame_end) + shot_.camera.shutter_close));
+  const CameraDesc& c = shot_.camera;
+  auto first_of = [&](int f) { return int(std::floor(float(f) + c.shutter_open)); };
+  auto last_of = [&](int f) { return int(std::ceil(float(f) + c.shutter_close)); };
+  std::set<int> listed;  // the frames of an explicit list; otherwise the range's span
+  for (int f : frames_)
+    for (int g = first_of(f); g <= last_of(f); ++g) listed.insert(g);
+  const int first = frames_.empty() ? first_of(rs.frame_start) : *listed.begin();
+  const int last = frames_.empty() ? last_of(rs.frame_end) : *listed.rbegin();
   std::vector<std::string> missing;
   for (int f = first; f <= last; ++f) {
+    if (!frames_.empty() && !listed.count(f)) continue;
     std::string path = frame_path(pattern, f);
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) missing.push_back(path);
@@ -899,14 +910,14 @@ std::vector<ErrorEntry> in_file_order(std::vector<ErrorEntry> entries, const Jso
 
 }  // namespace
 
-Shot parse_shot(const std::string& text, const std::string& path) {
+Shot parse_shot(const std::string& text, const std::string& path, const std::vector<int>& frames) {
   ErrorList errors;
   Shot shot;
   shot.path = path;
   Reader reader(path, std::filesystem::path(path).parent_path(), errors);
   std::optional<Json> root = scene_detail::parse_json(text, path, errors);
   if (root) {
-    ShotParser(reader, shot).parse(*root);
+    ShotParser(reader, shot, frames).parse(*root);
     try {
       errors.throw_if_any();
     } catch (const Error& e) {
@@ -917,7 +928,7 @@ Shot parse_shot(const std::string& text, const std::string& path) {
   return shot;
 }
 
-Shot load_shot(const std::string& path) {
+Shot load_shot(const std::string& path, const std::vector<int>& frames) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error(path, "", "cannot open shot file: no such file");
   if (std::filesystem::is_directory(path, ec)) throw Error(path, "", "cannot open shot file: it is a directory");
@@ -926,7 +937,7 @@ Shot load_shot(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw Error(path, "", "cannot read shot file");
-  return parse_shot(ss.str(), path);
+  return parse_shot(ss.str(), path, frames);
 }
 
 }  // namespace dermis
