@@ -7,6 +7,7 @@
 
 #include "geometry/subdiv/tessellator.h"
 #include "src/core/error.h"
+#include "src/render/scene_cache.h"
 
 namespace dermis {
 
@@ -23,32 +24,113 @@ FrameMotion frame_motion(const Shot& shot, int frame) {
   }
   fm.camera = std::make_shared<const Camera>(c, shot.render.width, shot.render.height, fm.interval, fm.blur);
   fm.max_triangles = shot.render.max_triangles;
+  fm.camera_animated = c.keys.size() > 1;
   return fm;
+}
+
+struct MeshCache::TessEntry {
+  std::unique_ptr<Tessellator> tessellator;
+  Cage topology;  // the cage it was built from
+  SubdivSettings settings;
+  uint64_t max_triangles = 0;
+  bool reusable = false;
+  std::optional<TriangleMesh> rest;
+  uint64_t used = 0;
+};
+
+MeshCache::MeshCache() = default;
+MeshCache::~MeshCache() = default;
+
+template <class Map>
+void MeshCache::evict(Map& m) {
+  for (auto it = m.begin(); it != m.end();) {
+    if (it->second.used + 1 < build_)
+      it = m.erase(it);
+    else
+      ++it;
+  }
+}
+
+void MeshCache::start_build() {
+  ++build_;
+  // why: keep what the previous build used (the next frame of a sequence shares files with
+  // it, a static mesh is used by every frame) and drop the rest, so that a long sequence
+  // does not accumulate every frame's cage in memory.
+  evict(meshes_);
+  evict(cages_);
+  evict(cage_positions_);
+  for (auto it = tessellators_.begin(); it != tessellators_.end();) {
+    if (it->second->used + 1 < build_)
+      it = tessellators_.erase(it);
+    else
+      ++it;
+  }
 }
 
 const TriangleMesh& MeshCache::get(const std::string& path, const std::string& name) {
   auto it = meshes_.find(path);
-  if (it == meshes_.end()) it = meshes_.emplace(path, read_obj(path, name)).first;
-  return it->second;
+  if (it == meshes_.end()) {
+    it = meshes_.emplace(path, Entry<TriangleMesh>{read_obj(path, name)}).first;
+    ++files_read_;
+  }
+  it->second.used = build_;
+  return it->second.value;
 }
 
 const Cage& MeshCache::cage(const std::string& path, const std::string& name) {
   auto it = cages_.find(path);
-  if (it == cages_.end()) it = cages_.emplace(path, read_cage_obj(path, name)).first;
-  return it->second;
+  if (it == cages_.end()) {
+    it = cages_.emplace(path, Entry<Cage>{read_cage_obj(path, name)}).first;
+    ++files_read_;
+  }
+  it->second.used = build_;
+  return it->second.value;
 }
 
 const std::vector<Vec3>& MeshCache::cage_positions(const std::string& path, const std::string& name) {
   auto it = cage_positions_.find(path);
-  if (it != cage_positions_.end()) return it->second;
-  try {
-    return cage_positions_.emplace(path, read_cage_positions(path)).first->second;
-  } catch (const Error& e) {
-    // why: the pose reader does not know the object; every other cage error names it.
-    std::vector<ErrorEntry> entries = e.entries();
-    for (ErrorEntry& entry : entries) entry.message = "object '" + name + "': " + entry.message;
-    throw Error(std::move(entries));
+  if (it == cage_positions_.end()) {
+    try {
+      it = cage_positions_.emplace(path, Entry<std::vector<Vec3>>{read_cage_positions(path)}).first;
+      ++files_read_;
+    } catch (const Error& e) {
+      // why: the pose reader does not know the object; every other cage error names it.
+      std::vector<ErrorEntry> entries = e.entries();
+      for (ErrorEntry& entry : entries) entry.message = "object '" + name + "': " + entry.message;
+      throw Error(std::move(entries));
+    }
   }
+  it->second.used = build_;
+  return it->second.value;
+}
+
+const Tessellator& MeshCache::tessellator(const std::string& key, const Cage& cage, const SubdivSettings& settings,
+                                          const TessellationOptions& options, bool reusable) {
+  auto same_settings = [](const SubdivSettings& a, const SubdivSettings& b) {
+    return a.scheme == b.scheme && a.level == b.level && a.max_edge_pixels == b.max_edge_pixels &&
+           a.max_level == b.max_level && a.boundary == b.boundary && a.face_varying == b.face_varying &&
+           a.crease_method == b.crease_method && a.smooth_triangles == b.smooth_triangles;
+  };
+  std::unique_ptr<TessEntry>& e = tessellators_[key];
+  if (!(e && e->reusable && reusable && same_settings(e->settings, settings) &&
+        e->max_triangles == options.max_triangles && cage_topology_difference(e->topology, cage).empty())) {
+    auto fresh = std::make_unique<TessEntry>();
+    fresh->tessellator = std::make_unique<Tessellator>(cage, settings, options);
+    fresh->topology = cage;
+    fresh->settings = settings;
+    fresh->max_triangles = options.max_triangles;
+    fresh->reusable = reusable;
+    e = std::move(fresh);
+    ++refinements_;
+  }
+  e->used = build_;
+  return *e->tessellator;
+}
+
+const TriangleMesh& MeshCache::rest_mesh(const std::string& key) {
+  TessEntry& e = *tessellators_.at(key);
+  if (!e.rest) e.rest = e.tessellator->evaluate();
+  return *e.rest;
 }
 
 namespace {
@@ -143,7 +225,12 @@ TriangleMesh subdivided_mesh(const ObjectDesc& o, const std::vector<float>& time
       posed->positions = cage_sequence_at(o, fm.interval.at(0.5f), first, cache);
     }
   }
-  Tessellator tessellator(posed ? *posed : topology, *o.subdiv, options);
+  // The refined topology is reused across frames unless the dicing depends on the frame:
+  // adaptive rates measured on a moving object or through a moving camera.
+  const bool reusable = !o.subdiv->adaptive() || (!o.mesh_sequence && o.keys.size() <= 1 && !fm.camera_animated);
+  const std::string key = o.location + "|" + o.name + "|" + o.mesh;
+  const Tessellator& tessellator = cache.tessellator(key, posed ? *posed : topology, *o.subdiv, options, reusable);
+  if (!o.mesh_sequence) return cache.rest_mesh(key);  // no deformation: one limit mesh for every frame
   TriangleMesh mesh = tessellator.evaluate(poses[0]);
   for (size_t k = 1; k < poses.size(); ++k) {
     mesh.motion_positions.emplace_back();

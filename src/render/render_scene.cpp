@@ -4,6 +4,7 @@
 #include <map>
 
 #include "src/render/motion.h"
+#include "src/render/scene_cache.h"
 
 namespace dermis {
 
@@ -22,7 +23,8 @@ bool shot_is_animated(const Shot& shot) {
 }
 
 std::unique_ptr<RenderScene> build_render_scene(const Shot& shot, int frame,
-                                                const std::function<Image(const std::string&)>& load_image) {
+                                                const std::function<Image(const std::string&)>& load_image,
+                                                SceneCache* cache) {
   auto rs = std::make_unique<RenderScene>();
   rs->settings = shot.render;
   FrameMotion fm = frame_motion(shot, frame);
@@ -41,9 +43,11 @@ std::unique_ptr<RenderScene> build_render_scene(const Shot& shot, int frame,
     uint32_t id = sets.emplace(name, uint32_t(sets.size())).first->second;
     rs->subsurface_materials[i] = SubsurfaceMaterial::from_desc(m, id);
   }
-  MeshCache cache;
+  MeshCache local;
+  MeshCache& meshes = cache ? cache->meshes() : local;
+  meshes.start_build();
   for (const ObjectDesc& o : shot.objects) {
-    uint32_t id = add_object(rs->accel, o, fm, cache);
+    uint32_t id = add_object(rs->accel, o, fm, meshes);
     rs->triangle_count += rs->accel.mesh(id).triangle_count();
     rs->mesh_material.push_back(o.material);
     if (const SubsurfaceMaterial* sm = rs->subsurface(int(id))) rs->accel.set_probe_set(id, sm->set);
@@ -52,7 +56,7 @@ std::unique_ptr<RenderScene> build_render_scene(const Shot& shot, int frame,
   for (const LightDesc& l : shot.lights) {
     const Image* map = nullptr;
     if (l.type == LightType::Environment && !l.map.empty()) {
-      rs->maps.push_back(std::make_unique<Image>(load_image(l.map)));
+      rs->maps.push_back(std::make_unique<Image>(cache ? cache->image(l.map, load_image) : load_image(l.map)));
       map = rs->maps.back().get();
     }
     rs->lights.emplace_back(l, map);

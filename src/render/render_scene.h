@@ -46,11 +46,16 @@ struct RenderScene {
   }
 };
 
+class SceneCache;
+
 /// Loads the meshes (geometry/) and the environment maps (through `load_image`, so that
 /// render/ does not depend on an image library), and builds the BVH.
-/// Geometry and camera are those of `frame` (its shutter interval).
+/// Geometry and camera are those of `frame` (its shutter interval). With a `cache` shared
+/// by the frames of a shot, what did not change since an earlier frame is reused
+/// (src/render/scene_cache.h); the result is the same as without it.
 std::unique_ptr<RenderScene> build_render_scene(const Shot& shot, int frame,
-                                                const std::function<Image(const std::string&)>& load_image);
+                                                const std::function<Image(const std::string&)>& load_image,
+                                                SceneCache* cache = nullptr);
 /// True when some object or the camera is animated or a mesh sequence: each frame needs
 /// its own build.
 bool shot_is_animated(const Shot& shot);
