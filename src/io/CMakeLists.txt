@@ -1,6 +1,6 @@
 # src/io: image files (OpenImageIO) and colour management (OpenColorIO). Both libraries
 # stay PRIVATE: their headers (and OIIO's bundled fmt) never reach other modules.
-add_library(dermis_io STATIC atomic_file.cpp color.cpp exr_output.cpp image_input.cpp oiio_write.cpp)
+add_library(dermis_io STATIC atomic_file.cpp color.cpp contact_sheet.cpp exr_output.cpp frame_check.cpp image_input.cpp oiio_write.cpp)
 # why: until src/scene builds a library, color.h needs only the header-only ColorDesc
 # from src/scene/shot.h (reachable through dermis_core's repository-root include path).
 if(TARGET dermis_scene)
