@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   std::fputs(parsed.out.c_str(), stdout);
   std::fputs(parsed.err.c_str(), stderr);
   if (auto* c = std::get_if<dermis::RenderCommand>(&parsed.command)) return dermis::run_render(*c);
+  if (auto* c = std::get_if<dermis::ContactSheetCommand>(&parsed.command)) return dermis::run_contact_sheet(*c);
   if (std::holds_alternative<std::monostate>(parsed.command)) return parsed.exit_code;
   std::fputs("dermis: this command is not available in this build\n", stderr);
   return 2;

@@ -116,7 +116,9 @@ TEST(Cli, RendersExrAndPreviewAndLeavesNoTemporaries) {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(out)) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
-  std::vector<std::string> want{"f.0003.exr", "f.0003.png", "f.0004.exr", "f.0004.png"};
+  // Two frames (EXR and preview), the frames' contact sheet and the stats records.
+  std::vector<std::string> want{"f.0003.exr", "f.0003.png",    "f.0004.exr",
+                                "f.0004.png", "f.contact.png", "f.stats.jsonl"};
   EXPECT_EQ(names, want);
   dermis::Image img = dermis::read_image((out / "f.0003.exr").string());
   EXPECT_EQ(img.width, 48);
