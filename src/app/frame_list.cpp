@@ -25,7 +25,8 @@ bool parse_item(const std::string& item, std::vector<int>& out, std::string& err
   const char* b = item.data();
   const char* e = b + item.size();
   auto fail = [&](const std::string& why) {
-    error = "\"" + item + "\": " + why;
+    error.assign(1, '"');
+    error.append(item).append("\": ").append(why);
     return false;
   };
   if (b == e) return fail("empty item (expected A, A-B or A-BxS)");
@@ -94,7 +95,7 @@ std::string format_frame_list(const std::vector<int>& f) {
       while (j + 1 < f.size() && int64_t(f[j + 1]) - f[j] == step) ++j;
       if (j - i >= 2 || step == 1) {
         out += std::to_string(f[i]) + "-" + std::to_string(f[j]);
-        if (step != 1) out += "x" + std::to_string(step);
+        if (step != 1) out.append(1, 'x').append(std::to_string(step));
         i = j + 1;
         continue;
       }

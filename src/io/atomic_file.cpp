@@ -74,7 +74,11 @@ bool all_digits(const std::string& s) { return !s.empty() && s.find_first_not_of
 
 // why: stems are capped so that a final name near NAME_MAX (255 bytes) still leaves room
 // for the prefix and suffix of its temporary (1 + 140 + 5 + 32 + 1 + 10 + 1 + 10 + 32).
-std::string temp_prefix(const fs::path& final) { return "." + final.stem().string().substr(0, 140) + ".tmp-"; }
+std::string temp_prefix(const fs::path& final) {
+  std::string s = ".";
+  s += final.stem().string().substr(0, 140);
+  return s + ".tmp-";
+}
 std::string temp_ext(const fs::path& final) { return final.extension().string().substr(0, 32); }
 
 }  // namespace
