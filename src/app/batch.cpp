@@ -177,14 +177,46 @@ struct FrameFailure {
   bool bad_input;
 };
 
+}  // namespace
+
+PreparedShot prepare_shot(const std::string& shot_path, const RenderOverrides& o, bool preview,
+                          std::optional<uint64_t> max_memory, SceneCache* cache) {
+  check_shot_file(shot_path);
+  // The command line's frames replace the shot's range before the loader validates.
+  Shot shot = load_shot(shot_path, o.frames);
+  apply_overrides(o, shot);
+  std::vector<int> frames = o.frames;
+  if (frames.empty()) {
+    if (int64_t(shot.render.frame_end) - shot.render.frame_start >= int64_t(kMaxFrameCount))
+      throw Error(shot.path, "/render/frames",
+                  "more than " + std::to_string(kMaxFrameCount) + " frames; render a part with --frames");
+    for (int f = shot.render.frame_start; f <= shot.render.frame_end; ++f) frames.push_back(f);
+  }
+  // The colour pipeline first: a wrong view name should not wait for the mesh checks.
+  DisplayTransform display(shot.color, shot.path);
+  PreflightOptions po;
+  po.frames = frames;
+  po.preview = preview;
+  po.output_origin = o.output ? ErrorEntry{"", "--output", ""} : ErrorEntry{shot.path, "/render/output", ""};
+  po.resolution_origin = o.width ? ErrorEntry{"", "--res", ""} : ErrorEntry{shot.path, "/render/resolution", ""};
+  if (max_memory) {
+    po.memory_budget = *max_memory;
+    po.budget_origin = "--max-memory";
+  } else {
+    po.memory_budget = default_memory_budget(po.budget_origin);
+  }
+  OutputPlan plan = preflight(shot, po, cache);
+  return {std::move(shot), std::move(frames), std::move(plan), std::move(display)};
+}
+
+namespace {
+
 class Batch {
  public:
   explicit Batch(const RenderCommand& cmd) : cmd_(cmd) {}
   int run();
 
  private:
-  void load();
-  void check();
   void remove_stale_temporaries();
   std::vector<size_t> frames_to_render();
   void render_one(size_t i, ShotClock& clock);
@@ -192,10 +224,10 @@ class Batch {
   int summary();
 
   const RenderCommand& cmd_;
+  SceneCache cache_;
   Shot shot_;
   std::vector<int> frames_;
   std::optional<DisplayTransform> display_;
-  SceneCache cache_;
   OutputPlan plan_;
   std::unique_ptr<RenderScene> scene_;  // kept across frames for a static shot
   bool animated_ = false;
@@ -205,41 +237,6 @@ class Batch {
   double render_seconds_ = 0, overhead_seconds_ = 0;
   Clock::time_point start_ = Clock::now();
 };
-
-void Batch::load() {
-  check_shot_file(cmd_.shot);
-  // The command line's frames replace the shot's range before the loader validates.
-  shot_ = load_shot(cmd_.shot, cmd_.overrides.frames);
-  apply_overrides(cmd_.overrides, shot_);
-  frames_ = cmd_.overrides.frames;
-  if (frames_.empty()) {
-    if (int64_t(shot_.render.frame_end) - shot_.render.frame_start >= int64_t(kMaxFrameCount))
-      throw Error(shot_.path, "/render/frames",
-                  "more than " + std::to_string(kMaxFrameCount) + " frames; render a part with --frames");
-    for (int f = shot_.render.frame_start; f <= shot_.render.frame_end; ++f) frames_.push_back(f);
-  }
-  animated_ = shot_is_animated(shot_);
-}
-
-void Batch::check() {
-  // The colour pipeline first: a wrong view name should not wait for the mesh checks.
-  display_.emplace(shot_.color, shot_.path);
-  PreflightOptions po;
-  po.frames = frames_;
-  po.preview = cmd_.preview;
-  po.output_origin =
-      cmd_.overrides.output ? ErrorEntry{"", "--output", ""} : ErrorEntry{shot_.path, "/render/output", ""};
-  po.resolution_origin =
-      cmd_.overrides.width ? ErrorEntry{"", "--res", ""} : ErrorEntry{shot_.path, "/render/resolution", ""};
-  if (cmd_.max_memory) {
-    po.memory_budget = *cmd_.max_memory;
-    po.budget_origin = "--max-memory";
-  } else {
-    po.memory_budget = default_memory_budget(po.budget_origin);
-  }
-  plan_ = preflight(shot_, po, &cache_);
-  stats_.emplace(plan_.stats);
-}
 
 void Batch::remove_stale_temporaries() {
   std::vector<std::string> finals;
@@ -410,8 +407,14 @@ int Batch::summary() {
 }
 
 int Batch::run() {
-  load();
-  check();  // nothing has been written before this returns
+  // Nothing has been written before this returns.
+  PreparedShot p = prepare_shot(cmd_.shot, cmd_.overrides, cmd_.preview, cmd_.max_memory, &cache_);
+  shot_ = std::move(p.shot);
+  frames_ = std::move(p.frames);
+  plan_ = std::move(p.plan);
+  display_.emplace(std::move(p.display));
+  animated_ = shot_is_animated(shot_);
+  stats_.emplace(plan_.stats);
   remove_stale_temporaries();
   std::vector<size_t> todo = frames_to_render();
   ShotClock clock;

@@ -6,9 +6,31 @@
 /// per frame (JSON lines), resume, clean stops on SIGINT/SIGTERM, a summary naming failed
 /// frames, and a contact sheet of a multi-frame render.
 
+#include <optional>
+#include <string>
+#include <vector>
+
 #include "src/app/cli.h"
+#include "src/app/preflight.h"
+#include "src/io/color.h"
+#include "src/scene/shot.h"
 
 namespace dermis {
+
+class SceneCache;
+
+/// A shot loaded with the command line's overrides and checked by the preflight.
+struct PreparedShot {
+  Shot shot;
+  std::vector<int> frames;  ///< ascending
+  OutputPlan plan;
+  DisplayTransform display;
+};
+
+/// Loads `shot_path` (a regular file), applies `o` (frames before validation), and runs
+/// the preflight: nothing is written. Throws dermis::Error listing every problem.
+PreparedShot prepare_shot(const std::string& shot_path, const RenderOverrides& o, bool preview,
+                          std::optional<uint64_t> max_memory, SceneCache* cache);
 
 /// Exit statuses of `dermis render` (docs/batch.md).
 inline constexpr int kExitOk = 0;

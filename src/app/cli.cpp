@@ -230,6 +230,8 @@ ParseResult parse_cli(const std::vector<std::string>& args) {
   submit->add_option("--time", submit_cmd.time, "Time limit per task, Slurm syntax (e.g. 1:00:00)");
   submit->add_option("--farm-dir", submit_cmd.farm_dir,
                      "Folder for scripts, logs and manifest (default: beside frames)");
+  submit->add_option("--dermis-bin", submit_cmd.dermis_bin,
+                     "The dermis executable the tasks run (default: this one; it must be visible to the nodes)");
   submit->add_flag("--dry-run", submit_cmd.dry_run, "Write the scripts and print the sbatch commands only");
   FarmStatusCommand status_cmd;
   auto* status = farm->add_subcommand("status", "Done, running and failed frames of a submitted job.");

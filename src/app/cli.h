@@ -58,6 +58,7 @@ struct FarmSubmitCommand {
   std::string partition;      ///< empty = the cluster's default
   std::string time;           ///< per-task time limit (Slurm syntax), empty = none
   std::string farm_dir;       ///< where scripts, logs and the manifest go; empty = beside the frames
+  std::string dermis_bin;     ///< the dermis the tasks run; empty = this executable
   int threads = 0;            ///< threads per task (0 = the CPUs Slurm gives the task)
   bool preview = true;
   bool dry_run = false;  ///< write the scripts and print the sbatch commands only

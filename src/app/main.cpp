@@ -6,6 +6,7 @@
 
 #include "src/app/batch.h"
 #include "src/app/cli.h"
+#include "src/app/farm.h"
 
 int main(int argc, char** argv) {
   dermis::ParseResult parsed = dermis::parse_cli(std::vector<std::string>(argv + 1, argv + argc));
@@ -13,7 +14,7 @@ int main(int argc, char** argv) {
   std::fputs(parsed.err.c_str(), stderr);
   if (auto* c = std::get_if<dermis::RenderCommand>(&parsed.command)) return dermis::run_render(*c);
   if (auto* c = std::get_if<dermis::ContactSheetCommand>(&parsed.command)) return dermis::run_contact_sheet(*c);
-  if (std::holds_alternative<std::monostate>(parsed.command)) return parsed.exit_code;
-  std::fputs("dermis: this command is not available in this build\n", stderr);
-  return 2;
+  if (auto* c = std::get_if<dermis::FarmSubmitCommand>(&parsed.command)) return dermis::run_farm_submit(*c);
+  if (auto* c = std::get_if<dermis::FarmStatusCommand>(&parsed.command)) return dermis::run_farm_status(*c);
+  return parsed.exit_code;
 }
