@@ -182,8 +182,21 @@ struct FrameFailure {
 PreparedShot prepare_shot(const std::string& shot_path, const RenderOverrides& o, bool preview,
                           std::optional<uint64_t> max_memory, SceneCache* cache) {
   check_shot_file(shot_path);
+  // A bad -o is reported with the shot's own errors, not after they are fixed.
+  std::vector<ErrorEntry> early;
+  if (o.output) try {
+      plan_outputs(fs::absolute(*o.output).string(), {}, preview, ErrorEntry{"", "--output", ""});
+    } catch (const Error& e) {
+      early = e.entries();
+    }
   // The command line's frames replace the shot's range before the loader validates.
-  Shot shot = load_shot(shot_path, o.frames);
+  Shot shot;
+  try {
+    shot = load_shot(shot_path, o.frames);
+  } catch (const Error& e) {
+    early.insert(early.end(), e.entries().begin(), e.entries().end());
+    throw Error(early);
+  }
   apply_overrides(o, shot);
   std::vector<int> frames = o.frames;
   if (frames.empty()) {

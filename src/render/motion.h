@@ -66,6 +66,7 @@ class MeshCache {
   void start_build();
   size_t refinements() const { return refinements_; }  ///< Tessellators built so far
   size_t files_read() const { return files_read_; }    ///< OBJ files parsed so far
+  size_t files_held() const { return meshes_.size() + cages_.size() + cage_positions_.size(); }
 
  private:
   template <class T>
