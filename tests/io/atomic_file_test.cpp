@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <fstream>
 
 #include "src/core/error.h"
@@ -60,6 +62,67 @@ TEST(AtomicFile, NameNearTheFileNameLimitStillWorks) {
   std::ofstream(f.temp_path()) << "ok";
   f.commit();
   EXPECT_EQ(slurp(path), "ok");
+}
+
+TEST(AtomicFile, TemporaryNamesTheHostAndProcess) {
+  TempDir dir;
+  AtomicFile f(dir / "f.exr");
+  const std::string name = std::filesystem::path(f.temp_path()).filename().string();
+  EXPECT_EQ(name.rfind(".f.tmp-" + temp_host_name() + "-" + std::to_string(::getpid()) + "-", 0), 0u) << name;
+}
+
+TEST(AtomicCommitGroup, FilesAppearTogetherOrNotAtAll) {
+  TempDir dir;
+  {
+    AtomicCommitGroup group;
+    AtomicFile a(dir / "f.png"), b(dir / "f.exr");
+    std::ofstream(a.temp_path()) << "png";
+    std::ofstream(b.temp_path()) << "exr";
+    a.commit();
+    b.commit();
+    EXPECT_FALSE(std::filesystem::exists(dir / "f.png"));  // deferred
+    group.commit();
+  }
+  EXPECT_EQ(slurp(dir / "f.png"), "png");
+  EXPECT_EQ(slurp(dir / "f.exr"), "exr");
+  {
+    AtomicCommitGroup group;  // abandoned: nothing appears, nothing is left
+    AtomicFile a(dir / "g.png");
+    std::ofstream(a.temp_path()) << "png";
+    a.commit();
+  }
+  EXPECT_EQ(dir.listing(), (std::vector<std::string>{"f.exr", "f.png"}));
+}
+
+TEST(AtomicFile, LiveTemporariesCanBeRemovedFromASignalHandler) {
+  TempDir dir;
+  AtomicFile a(dir / "a.exr");
+  std::ofstream(a.temp_path()) << "partial";
+  {
+    AtomicFile done(dir / "b.exr");
+    std::ofstream(done.temp_path()) << "complete";
+    done.commit();
+  }
+  remove_live_temporaries();
+  EXPECT_EQ(dir.listing(), std::vector<std::string>{"b.exr"});  // committed files stay
+}
+
+TEST(StaleTemporaries, OnlyThoseOfGoneProcessesAndOldForeignOnes) {
+  TempDir dir;
+  const std::string host = temp_host_name();
+  auto touch = [&](const std::string& n) { std::ofstream(dir / n) << "x"; };
+  touch(".f.0001.tmp-" + host + "-99999999-0.exr");                            // gone: stale
+  touch(".f.0002.tmp-" + host + "-" + std::to_string(::getpid()) + "-0.exr");  // this process: live
+  touch(".f.0003.tmp-otherhost-12-0.exr");                                     // another host, fresh
+  touch(".f.0001.tmp-" + host + "-99999999-1.png");                            // a PNG not asked for
+  touch(".g.0001.tmp-" + host + "-99999999-0.exr");                            // another pattern
+  touch("f.0004.exr");                                                         // not a temporary
+  const std::vector<std::string> finals = {dir / "f.0001.exr", dir / "f.0002.exr", dir / "f.0003.exr"};
+  std::vector<std::string> stale = stale_temporaries(finals);
+  ASSERT_EQ(stale.size(), 1u);
+  EXPECT_EQ(std::filesystem::path(stale[0]).filename().string(), ".f.0001.tmp-" + host + "-99999999-0.exr");
+  // Another host's temporary counts once it is older than the limit.
+  EXPECT_EQ(stale_temporaries(finals, -1.0).size(), 2u);
 }
 
 }  // namespace
