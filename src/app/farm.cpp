@@ -165,9 +165,11 @@ std::string shell_quote(const std::string& text) {
 int run_capture(const std::vector<std::string>& argv, std::string& out, std::string& err) {
   out.clear();
   err.clear();
+  // why: close-on-exec, so that only the child's stdout and stderr hold the write ends; a
+  // daemon the child starts must not keep the pipes open (they would never reach EOF).
   int po[2], pe[2];
-  if (::pipe(po) != 0) return -1;
-  if (::pipe(pe) != 0) {
+  if (::pipe2(po, O_CLOEXEC) != 0) return -1;
+  if (::pipe2(pe, O_CLOEXEC) != 0) {
     ::close(po[0]), ::close(po[1]);
     return -1;
   }
@@ -175,8 +177,6 @@ int run_capture(const std::vector<std::string>& argv, std::string& out, std::str
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_adddup2(&fa, po[1], STDOUT_FILENO);
   posix_spawn_file_actions_adddup2(&fa, pe[1], STDERR_FILENO);
-  posix_spawn_file_actions_addclose(&fa, po[0]);
-  posix_spawn_file_actions_addclose(&fa, pe[0]);
   posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
