@@ -26,6 +26,7 @@
 #include "src/io/exr_output.h"
 #include "src/io/frame_check.h"
 #include "src/io/image_input.h"
+#include "src/render/materials.h"
 #include "src/render/renderer.h"
 #include "src/render/scene_cache.h"
 #include "src/scene/shot.h"
@@ -219,7 +220,9 @@ PreparedShot prepare_shot(const std::string& shot_path, const RenderOverrides& o
     po.memory_budget = default_memory_budget(po.budget_origin);
   }
   OutputPlan plan = preflight(shot, po, cache);
-  return {std::move(shot), std::move(frames), std::move(plan), std::move(display)};
+  // Materials (and their textures) once per shot; geometry per frame.
+  std::vector<Material> materials = make_materials(shot.materials, {});
+  return {std::move(shot), std::move(frames), std::move(plan), std::move(display), std::move(materials)};
 }
 
 namespace {
@@ -241,6 +244,7 @@ class Batch {
   Shot shot_;
   std::vector<int> frames_;
   std::optional<DisplayTransform> display_;
+  std::vector<Material> materials_;
   OutputPlan plan_;
   std::unique_ptr<RenderScene> scene_;  // kept across frames for a static shot
   bool animated_ = false;
@@ -316,7 +320,7 @@ void Batch::render_one(size_t i, ShotClock& clock) {
     if (!scene_ || animated_) {
       scene_.reset();  // why: free the previous frame's BVH before building the next
       scene_ = build_render_scene(
-          shot_, f, [](const std::string& p) { return read_image(p); }, &cache_);
+          shot_, f, [](const std::string& p) { return read_image(p); }, materials_, &cache_);
     }
     const double build_s = since(t0);
     clock.frame_overhead = build_s;
@@ -426,6 +430,7 @@ int Batch::run() {
   frames_ = std::move(p.frames);
   plan_ = std::move(p.plan);
   display_.emplace(std::move(p.display));
+  materials_ = std::move(p.materials);
   animated_ = shot_is_animated(shot_);
   stats_.emplace(plan_.stats);
   remove_stale_temporaries();

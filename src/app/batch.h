@@ -12,6 +12,7 @@
 
 #include "src/app/cli.h"
 #include "src/app/preflight.h"
+#include "shading/material/material.h"
 #include "src/io/color.h"
 #include "src/scene/shot.h"
 
@@ -25,10 +26,12 @@ struct PreparedShot {
   std::vector<int> frames;  ///< ascending
   OutputPlan plan;
   DisplayTransform display;
+  std::vector<Material> materials;  ///< built once for every frame
 };
 
-/// Loads `shot_path` (a regular file), applies `o` (frames before validation), and runs
-/// the preflight: nothing is written. Throws dermis::Error listing every problem.
+/// Loads `shot_path` (a regular file), applies `o` (frames before validation), builds the
+/// materials and runs the preflight: nothing is written. Throws dermis::Error listing
+/// every problem.
 PreparedShot prepare_shot(const std::string& shot_path, const RenderOverrides& o, bool preview,
                           std::optional<uint64_t> max_memory, SceneCache* cache);
 
