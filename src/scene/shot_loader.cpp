@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "src/scene/json_reader.h"
@@ -90,7 +91,7 @@ Range frame_range() {
 
 class ShotParser {
  public:
-  ShotParser(Reader& r, Shot& shot) : r_(r), shot_(shot) {}
+  ShotParser(Reader& r, Shot& shot, const std::vector<int>& frames) : r_(r), shot_(shot), frames_(frames) {}
   void parse(const Json& root);
 
  private:
@@ -153,6 +154,7 @@ class ShotParser {
 
   Reader& r_;
   Shot& shot_;
+  const std::vector<int>& frames_;  // command-line frames (ascending), replacing the shot's range
   std::map<std::string, int> material_index_;
   std::vector<std::string> material_names_;  // file order, for messages
   bool output_set_ = false;
@@ -178,6 +180,8 @@ void ShotParser::parse(const Json& root) {
     r_.read_string(v, q, s, true);
   });
   opt(root, "", "render", [&](const Json& v, const std::string& q) { parse_render(v, q); });
+  // why: before the checks that depend on the range (mesh sequences' files).
+  if (!frames_.empty()) shot_.render.frame_start = frames_.front(), shot_.render.frame_end = frames_.back();
   opt(root, "", "camera", [&](const Json& v, const std::string& q) { parse_camera(v, q); });
   opt(root, "", "lights", [&](const Json& v, const std::string& q) { parse_lights(v, q); });
   opt(root, "", "materials", [&](const Json& v, const std::string& q) { parse_materials(v, q); });
@@ -1056,13 +1060,21 @@ void ShotParser::check_sequence(const std::string& pattern, const std::string& p
   // outwards: the shutter, or frame +-0.5 when a closed shutter writes motion vectors
   // (render/motion.cpp's frame_motion).
   const RenderSettings& rs = shot_.render;
-  float open = shot_.camera.shutter_open, close = shot_.camera.shutter_close;
+  const CameraDesc& c = shot_.camera;
+  // why: without a shutter the motion AOV still differences positions over frame +-0.5.
+  float open = c.shutter_open, close = c.shutter_close;
   bool motion_aov = std::find(rs.aovs.begin(), rs.aovs.end(), "motion") != rs.aovs.end();
-  if (!shot_.camera.has_motion() && motion_aov) open = -0.5f, close = 0.5f;
-  int first = int(std::floor(float(rs.frame_start) + open));
-  int last = int(std::ceil(float(rs.frame_end) + close));
+  if (!c.has_motion() && motion_aov) open = -0.5f, close = 0.5f;
+  auto first_of = [&](int f) { return int(std::floor(float(f) + open)); };
+  auto last_of = [&](int f) { return int(std::ceil(float(f) + close)); };
+  std::set<int> listed;  // the frames of an explicit list; otherwise the range's span
+  for (int f : frames_)
+    for (int g = first_of(f); g <= last_of(f); ++g) listed.insert(g);
+  const int first = frames_.empty() ? first_of(rs.frame_start) : *listed.begin();
+  const int last = frames_.empty() ? last_of(rs.frame_end) : *listed.rbegin();
   std::vector<std::string> missing;
   for (int f = first; f <= last; ++f) {
+    if (!frames_.empty() && !listed.count(f)) continue;
     std::string path = frame_path(pattern, f);
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) missing.push_back(path);
@@ -1280,7 +1292,7 @@ std::vector<ErrorEntry> capped(std::vector<ErrorEntry> entries, size_t dropped, 
 
 }  // namespace
 
-Shot parse_shot(const std::string& text, const std::string& path) {
+Shot parse_shot(const std::string& text, const std::string& path, const std::vector<int>& frames) {
   if (text.size() > limits::kMaxShotBytes) throw Error(path, "", too_large(text.size()));
   ErrorList errors;
   Shot shot;
@@ -1288,7 +1300,7 @@ Shot parse_shot(const std::string& text, const std::string& path) {
   Reader reader(path, std::filesystem::path(path).parent_path(), errors);
   std::optional<Json> root = scene_detail::parse_json(text, path, errors);
   if (root) {
-    ShotParser(reader, shot).parse(*root);
+    ShotParser(reader, shot, frames).parse(*root);
     try {
       errors.throw_if_any();
     } catch (const Error& e) {
@@ -1299,7 +1311,7 @@ Shot parse_shot(const std::string& text, const std::string& path) {
   return shot;
 }
 
-Shot load_shot(const std::string& path) {
+Shot load_shot(const std::string& path, const std::vector<int>& frames) {
   std::error_code ec;
   std::filesystem::file_status st = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(st)) throw Error(path, "", "cannot open shot file: no such file");
@@ -1314,7 +1326,7 @@ Shot load_shot(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw Error(path, "", "cannot read shot file");
-  return parse_shot(ss.str(), path);
+  return parse_shot(ss.str(), path, frames);
 }
 
 }  // namespace dermis
