@@ -87,6 +87,7 @@ std::unique_ptr<RenderScene> make_scene(const Setup& su, uint64_t seed, int spp)
   env.intensity = 0.3f;
   s->lights.emplace_back(env, nullptr);
   s->infinite_lights = {0, 1};
+  s->commit_lights();
   return s;
 }
 

@@ -1,2 +1,2 @@
-add_library(dermis_geometry STATIC accel.cpp embree_device.cpp obj_reader.cpp)
+add_library(dermis_geometry STATIC accel.cpp embree_device.cpp light_geometry.cpp obj_reader.cpp)
 target_link_libraries(dermis_geometry PUBLIC dermis_core PRIVATE embree tinyobjloader::tinyobjloader)

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "geometry/embree_device.h"
+#include "geometry/light_geometry.h"
 #include "src/core/check.h"
 #include "src/core/error.h"
 
@@ -82,7 +83,7 @@ RTCGeometry make_triangles(const TriangleMesh& m, size_t& bytes) {
   return g;
 }
 
-void to_embree(const Ray& r, RTCRay& er) {
+void to_embree(const Ray& r, RTCRay& er, HitScope scope = HitScope::Surfaces) {
   er.org_x = r.o.x;
   er.org_y = r.o.y;
   er.org_z = r.o.z;
@@ -92,7 +93,7 @@ void to_embree(const Ray& r, RTCRay& er) {
   er.tnear = r.tmin;
   er.tfar = r.tmax;
   er.time = r.time;
-  er.mask = 0xffffffffu;
+  er.mask = scope == HitScope::Surfaces ? kSurfaceRayMask : 0xffffffffu;
   er.id = 0;
   er.flags = 0;
 }
@@ -116,6 +117,7 @@ struct Accel::Impl {
   std::vector<RTCScene> probe_scenes;  // by set id (null for an empty set)
   Vec3 lo{std::numeric_limits<float>::infinity()}, hi{-std::numeric_limits<float>::infinity()};
   size_t bytes = 0;
+  LightGeometry lights;
 };
 
 Accel::Accel() : impl_(std::make_unique<Impl>()) {
@@ -124,6 +126,7 @@ Accel::Accel() : impl_(std::make_unique<Impl>()) {
 }
 
 Accel::~Accel() {
+  detach_light_geometry(impl_->scene, impl_->lights);
   for (RTCScene p : impl_->probe_scenes)
     if (p) rtcReleaseScene(p);
   for (auto& o : impl_->objects) {
@@ -134,6 +137,7 @@ Accel::~Accel() {
 }
 
 uint32_t Accel::add(TriangleMesh mesh) {
+  DERMIS_CHECK(!impl_->lights.quad_geom && !impl_->lights.sphere_geom);  // lights take the ids after the objects
   for (size_t k = 0; k < mesh.time_steps(); ++k)
     for (const Vec3& p : mesh.step_positions(k)) {
       impl_->lo = vmin(impl_->lo, p);
@@ -149,6 +153,7 @@ uint32_t Accel::add(TriangleMesh mesh) {
 
 uint32_t Accel::add_instance(TriangleMesh mesh, std::vector<Trs> steps) {
   DERMIS_CHECK(steps.size() >= 2);
+  DERMIS_CHECK(!impl_->lights.quad_geom && !impl_->lights.sphere_geom);
   DERMIS_CHECK(mesh.time_steps() == 1 || mesh.time_steps() == steps.size());
   RTCScene local = rtcNewScene(embree_device());
   RTCGeometry g = make_triangles(mesh, impl_->bytes);
@@ -238,27 +243,36 @@ void Accel::probe(uint32_t set, const Ray& segment, std::vector<Hit>& hits) cons
   hits.resize(w);
 }
 
-std::optional<Hit> Accel::intersect(const Ray& ray) const {
-  if (log_) log_->push_back({ray, false});
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh;
-  to_embree(ray, rh.ray);
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->scene, &ctx, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-  uint32_t id = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0] : rh.hit.geomID;
-  return Hit{rh.ray.tfar, rh.hit.u, rh.hit.v, id, rh.hit.primID};
+void Accel::set_lights(const std::vector<LightShape>& lights) {
+  attach_light_geometry(impl_->scene, lights, impl_->lights);
+  rtcCommitScene(impl_->scene);
+  check_embree("building the BVH with the area lights");
 }
 
-bool Accel::occluded(const Ray& ray) const {
+std::optional<Hit> Accel::intersect(const Ray& ray, HitScope scope) const {
+  if (log_) log_->push_back({ray, false});
+  LightRayContext ctx;
+  rtcInitIntersectContext(&ctx.ctx);
+  RTCRayHit rh;
+  to_embree(ray, rh.ray, scope);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &ctx.ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+  uint32_t id = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0] : rh.hit.geomID;
+  Hit h{rh.ray.tfar, rh.hit.u, rh.hit.v, id, rh.hit.primID};
+  if (rh.hit.instID[0] == RTC_INVALID_GEOMETRY_ID) h.light = light_of_hit(impl_->lights, rh.hit.geomID, rh.hit.primID);
+  return h;
+}
+
+bool Accel::occluded(const Ray& ray, HitScope scope, int skip_light) const {
   if (log_) log_->push_back({ray, true});
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
+  LightRayContext ctx;
+  rtcInitIntersectContext(&ctx.ctx);
+  ctx.skip_light = skip_light;
   RTCRay r;
-  to_embree(ray, r);
-  rtcOccluded1(impl_->scene, &ctx, &r);
+  to_embree(ray, r, scope);
+  rtcOccluded1(impl_->scene, &ctx.ctx, &r);
   return r.tfar < 0;  // Embree sets tfar = -inf on occlusion
 }
 
@@ -293,6 +307,7 @@ void normals_at(const TriangleMesh& m, uint32_t prim, float time, Vec3 n[3]) {
 }  // namespace
 
 SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
+  DERMIS_CHECK(hit.light < 0 && hit.mesh < impl_->objects.size());
   const Object& o = impl_->objects[hit.mesh];
   const TriangleMesh& m = o.mesh;
   Vec3 p[3];

@@ -23,9 +23,28 @@ namespace dermis {
 struct Hit {
   float t = 0;
   float u = 0, v = 0;
-  uint32_t mesh = 0;  ///< object id returned by Accel::add / add_instance
-  uint32_t prim = 0;  ///< triangle index in that mesh
+  uint32_t mesh = 0;   ///< object id returned by Accel::add / add_instance
+  uint32_t prim = 0;   ///< triangle index in that mesh
+  int32_t light = -1;  ///< LightShape::light of an area light hit (then mesh and prim mean nothing)
 };
+
+/// An area light's shape for ray queries: a parallelogram corner + a edge_u + b edge_v
+/// (a, b in [0,1]) emitting on the side of cross(edge_u, edge_v) or on both, or a sphere
+/// emitting outwards. Rays find only the emitting side: they pass through the back of a
+/// one-sided quad and through a sphere from inside.
+struct LightShape {
+  enum class Kind { Quad, Sphere } kind = Kind::Quad;
+  Vec3 corner, edge_u, edge_v;
+  bool two_sided = false;
+  Vec3 center;
+  float radius = 0;
+  int light = -1;  ///< reported in Hit::light
+};
+
+/// What a ray query can hit: surfaces only, or surfaces and the area lights of
+/// Accel::set_lights (camera and BSDF rays, and shadow rays, which lights occlude so that
+/// what a shadow ray sees agrees with what a BSDF ray finds).
+enum class HitScope { Surfaces, SurfacesAndLights };
 
 /// Surface data at a hit, in world space, at the ray's time.
 struct SurfacePoint {
@@ -64,8 +83,17 @@ class Accel {
   /// its time, sorted by distance (then object and primitive, for determinism), with the
   /// duplicates of a crossing reported on two triangles of a shared edge removed.
   void probe(uint32_t set, const Ray& segment, std::vector<Hit>& hits) const;
-  std::optional<Hit> intersect(const Ray& ray) const;
-  bool occluded(const Ray& ray) const;
+  /// Area lights in the scene (after commit(); replaces those of an earlier call; no
+  /// add() or add_instance() afterwards). Only queries with HitScope::SurfacesAndLights
+  /// see them. Throws RenderFailure on an Embree error.
+  void set_lights(const std::vector<LightShape>& lights);
+  /// Closest hit; with SurfacesAndLights it may be an area light (Hit::light >= 0).
+  std::optional<Hit> intersect(const Ray& ray, HitScope scope = HitScope::Surfaces) const;
+  /// Whether anything blocks the ray; `skip_light` (a LightShape::light) does not: the
+  /// light a shadow ray goes to, which rounding in the ray's offset origin could otherwise
+  /// make occlude itself at its silhouette.
+  bool occluded(const Ray& ray, HitScope scope = HitScope::Surfaces, int skip_light = -1) const;
+  /// Surface data of a surface hit (not of a light hit).
   SurfacePoint surface(const Hit& hit, const Ray& ray) const;
   /// World position at time `time` of the surface point with the hit's barycentrics (for
   /// motion vectors).

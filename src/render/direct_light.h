@@ -1,18 +1,26 @@
 #pragma once
 /// Next-event estimation at a surface point for any lobe with local-frame eval/pdf: one
-/// light chosen uniformly, a shadow ray, and the power heuristic against the lobe's own
-/// sampling (Veach 1997, ch. 9).
+/// light chosen by the scene's LightSampler at the point and its geometric normal, a
+/// shadow ray (which area lights occlude, as they stop BSDF rays), and the power heuristic
+/// against the lobe's own sampling (Veach 1997, ch. 9), with the light's selection
+/// probability in the light strategy's density.
 
 #include <cmath>
 #include <limits>
 
+#include "src/core/check.h"
 #include "src/core/frame.h"
 #include "src/core/sampling.h"
 #include "src/render/render_scene.h"
 
 namespace dermis {
 
+/// MIS weight of one strategy for a sample with density pdf_this under it and pdf_other
+/// under the other. A BSDF sample of a light that light sampling never chooses there
+/// (pdf_other = 0: a constant environment left to BSDF sampling, a light of zero
+/// importance) has weight 1 whatever the strategy: BSDF sampling is then its only estimate.
 inline float strategy_weight(DirectStrategy st, bool light_strategy, float pdf_this, float pdf_other) {
+  if (!light_strategy && !(pdf_other > 0)) return 1.0f;
   switch (st) {
     case DirectStrategy::Mis:
       return power_heuristic(pdf_this, pdf_other);
@@ -29,9 +37,10 @@ template <class Lobe>
 Rgb sample_direct(const RenderScene& s, const SurfacePoint& sp, const Frame& frame, const Lobe& lobe, Vec3 wo_local,
                   float time, float u_pick, Vec2 u, uint64_t& rays) {
   if (s.lights.empty() || s.strategy == DirectStrategy::BsdfOnly) return {};
-  int n = int(s.lights.size());
-  int li = std::min(int(u_pick * float(n)), n - 1);
-  const Light& light = s.lights[li];
+  DERMIS_CHECK(s.light_sampler && s.committed_lights == s.lights.size());  // RenderScene::commit_lights()
+  auto picked = s.light_sampler->sample(sp.p, sp.ng, u_pick);
+  if (!picked || !(picked->pmf > 0)) return {};
+  const Light& light = s.lights[size_t(picked->light)];
   auto ls = light.sample(sp.p, u);
   if (!ls || !(ls->pdf > 0) || ls->Li.is_black()) return {};
   if (dot(ls->wi, sp.ng) <= 0) return {};  // below the geometric surface: no leaks
@@ -42,11 +51,13 @@ Rgb sample_direct(const RenderScene& s, const SurfacePoint& sp, const Frame& fra
   shadow.o = offset_ray_origin(sp.p, sp.ng, ls->wi);
   shadow.d = ls->wi;
   shadow.time = time;
-  // Stop short of an area light's surface so the light itself does not occlude.
-  shadow.tmax = std::isfinite(ls->dist) ? ls->dist * (1 - 1e-4f) : std::numeric_limits<float>::infinity();
+  // Stop short of the sampled point, measured from the offset origin (the light itself
+  // is skipped: its own silhouette does not shadow it).
+  shadow.tmax = std::isfinite(ls->dist) ? (ls->dist - dot(shadow.o - sp.p, ls->wi)) * (1 - 1e-4f)
+                                        : std::numeric_limits<float>::infinity();
   ++rays;
-  if (s.accel.occluded(shadow)) return {};
-  float pick = 1.0f / float(n);
+  if (s.accel.occluded(shadow, HitScope::SurfacesAndLights, picked->light)) return {};
+  float pick = picked->pmf;
   float w = ls->delta ? 1.0f : strategy_weight(s.strategy, true, ls->pdf * pick, lobe.pdf(wo_local, wi_local));
   return f * ls->Li * (std::abs(wi_local.z) * w / (ls->pdf * pick));
 }

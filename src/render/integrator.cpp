@@ -24,20 +24,13 @@ struct Closest {
 
 Closest intersect_all(const RenderScene& s, const Ray& ray) {
   Closest c;
-  c.hit = s.accel.intersect(ray);
-  if (c.hit) c.t = c.hit->t;
-  Ray r = ray;
-  r.tmax = c.t;
-  for (size_t i = 0; i < s.lights.size(); ++i) {
-    if (!s.lights[i].is_area()) continue;
-    Rgb Le;
-    if (auto t = s.lights[i].intersect(r, Le)) {
-      c.t = *t;
-      r.tmax = *t;
-      c.light = int(i);
-      c.Le = Le;
-      c.hit.reset();
-    }
+  c.hit = s.accel.intersect(ray, HitScope::SurfacesAndLights);
+  if (!c.hit) return c;
+  c.t = c.hit->t;
+  if (c.hit->light >= 0) {
+    c.light = c.hit->light;
+    c.Le = s.lights[size_t(c.light)].radiance();
+    c.hit.reset();
   }
   return c;
 }
@@ -86,16 +79,16 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
   float prev_pdf = 0;       // solid-angle pdf of the sample that made `ray`
   bool from_camera = true;  // no MIS for what the camera sees directly
   bool sss_path = false;    // the first scattering event was subsurface (sss AOV)
-  Vec3 prev_p;
-  float pick = s.lights.empty() ? 0.0f : 1.0f / float(s.lights.size());
+  Vec3 prev_p, prev_n;      // where the sample that made `ray` was taken (for the light pmf)
+  auto pick = [&](int light) { return s.light_sampler ? s.light_sampler->pmf(prev_p, prev_n, light) : 0.0f; };
   for (int depth = 0;; ++depth) {
     Closest c = intersect_all(s, ray);
     ++res.rays;
     if (c.light >= 0) {
       if (depth == 0) res.alpha = 1;
-      float w = from_camera
-                    ? 1.0f
-                    : strategy_weight(s.strategy, false, prev_pdf, pick * s.lights[c.light].pdf(prev_p, ray.d, c.t));
+      float w = from_camera ? 1.0f
+                            : strategy_weight(s.strategy, false, prev_pdf,
+                                              pick(c.light) * s.lights[c.light].pdf(prev_p, ray.d, c.t));
       res.L += beta * c.Le * w;
       break;
     }
@@ -105,7 +98,7 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
         if (Le.is_black()) continue;
         float w = from_camera
                       ? 1.0f
-                      : strategy_weight(s.strategy, false, prev_pdf, pick * s.lights[li].pdf(prev_p, ray.d, kInf));
+                      : strategy_weight(s.strategy, false, prev_pdf, pick(li) * s.lights[li].pdf(prev_p, ray.d, kInf));
         res.L += beta * Le * w;
       }
       break;
@@ -149,6 +142,7 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
     if (beta.is_black() || !beta.is_finite()) break;
     prev_pdf = sc.pdf;
     prev_p = sc.p;
+    prev_n = sc.ng;
     from_camera = false;
     if (depth + 1 >= set.rr_depth) {
       // Russian roulette on the throughput; survivors are reweighted (unbiased).

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "src/core/frame.h"
+#include "src/render/spherical_rectangle.h"
 
 namespace dermis {
 
@@ -11,7 +12,7 @@ static constexpr float kInf = std::numeric_limits<float>::infinity();
 
 Light::Light(const LightDesc& d, const Image* map) : type_(d.type), L_(d.color * d.intensity) {
   switch (d.type) {
-    case LightType::Quad:
+    case LightType::Quad: {
       corner_ = d.corner;
       eu_ = d.edge_u;
       ev_ = d.edge_v;
@@ -19,7 +20,11 @@ Light::Light(const LightDesc& d, const Image* map) : type_(d.type), L_(d.color *
       area_ = length(n_);
       n_ = n_ / area_;
       two_sided_ = d.two_sided;
+      // why: 1e-5 of the edge lengths (0.0006 degrees) is far below what a user means as a
+      // parallelogram and above the rounding of edges typed as perpendicular.
+      rectangle_ = std::abs(dot(eu_, ev_)) <= 1e-5f * length(eu_) * length(ev_);
       break;
+    }
     case LightType::Sphere:
       center_ = d.center;
       radius_ = d.radius;
@@ -28,6 +33,7 @@ Light::Light(const LightDesc& d, const Image* map) : type_(d.type), L_(d.color *
       to_light_ = normalize(-d.direction);
       float half = d.angle_degrees * kPi / 360.0f;
       cos_half_ = std::cos(half);
+      E_ = L_;
       // Irradiance E on a facing surface from a uniform disk of angular radius h is
       // L * pi * sin^2(h): the user gives E, we store the radiance.
       if (cos_half_ < 1.0f) L_ = L_ / (kPi * sqr(std::sin(half)));
@@ -38,16 +44,24 @@ Light::Light(const LightDesc& d, const Image* map) : type_(d.type), L_(d.color *
       float rot = d.rotation_degrees * kPi / 180.0f;
       rot_cos_ = std::cos(rot);
       rot_sin_ = std::sin(rot);
+      average_luminance_ = L_.luminance();
       if (map_) {
         // Sample texels by luminance times the sin(theta) of their row (the lat-long
         // map's solid-angle stretch).
         int w = map_->width, h = map_->height;
         std::vector<float> lum(size_t(w) * h);
+        double sum = 0, weight = 0;
         for (int y = 0; y < h; ++y) {
           float s = std::sin(kPi * (float(y) + 0.5f) / float(h));
-          for (int x = 0; x < w; ++x) lum[size_t(y) * w + x] = std::max(map_->rgb(x, y).luminance(), 0.0f) * s;
+          for (int x = 0; x < w; ++x) {
+            float l = std::max(map_->rgb(x, y).luminance(), 0.0f);
+            lum[size_t(y) * w + x] = l * s;
+            sum += double(l) * s;
+            weight += s;
+          }
         }
         dist_ = Distribution2D(lum, w, h);
+        average_luminance_ = weight > 0 ? float(sum / weight) * L_.luminance() : 0.0f;
       }
       break;
     }
@@ -83,19 +97,42 @@ Rgb Light::Le_infinite(Vec3 d) const {
   return {};
 }
 
+namespace {
+
+/// 1 - cos(theta_max) of the cone a sphere of radius r subtends at distance^2 d2 > r^2,
+/// without the cancellation of 1 - sqrt(1 - sin^2) for small spheres.
+float sphere_cone_height(float r, float d2) {
+  float sin2 = r * r / d2;
+  return sin2 / (1 + safe_sqrt(1 - sin2));
+}
+
+}  // namespace
+
 std::optional<LightSample> Light::sample(Vec3 p, Vec2 u) const {
   switch (type_) {
     case LightType::Quad: {
+      // A one-sided quad lights only the side its normal points to.
+      float side = dot(p - corner_, n_);
+      if (!two_sided_ && !(side > 0)) return std::nullopt;
+      if (rectangle_) {
+        SphericalRectangle sr(p, corner_, eu_, ev_);
+        double S = sr.solid_angle();
+        if (S >= SphericalRectangle::kMinSolidAngle) {
+          Vec3 w = sr.sample(u.x, u.y) - p;
+          float d = length(w);
+          if (!(d > 0)) return std::nullopt;
+          return LightSample{w / d, d, L_, float(1 / S), false};
+        }
+      }
       Vec3 q = corner_ + eu_ * u.x + ev_ * u.y;
       Vec3 w = q - p;
       float d2 = length_squared(w);
       float d = std::sqrt(d2);
       if (!(d > 0)) return std::nullopt;
       w = w / d;
-      float cos_l = -dot(w, n_);
-      if (two_sided_) cos_l = std::abs(cos_l);
+      float cos_l = std::abs(dot(w, n_));
       if (cos_l <= 0) return std::nullopt;
-      // Uniform area sampling converted to solid angle; two-sided quads emit both ways.
+      // Uniform area sampling converted to solid angle.
       return LightSample{w, d, L_, d2 / (cos_l * area_), false};
     }
     case LightType::Sphere: {
@@ -103,15 +140,17 @@ std::optional<LightSample> Light::sample(Vec3 p, Vec2 u) const {
       float d2 = length_squared(to_c);
       if (d2 <= radius_ * radius_) return std::nullopt;  // inside: not lit from this light
       float d = std::sqrt(d2);
-      float sin2 = radius_ * radius_ / d2;
-      float cos_max = safe_sqrt(1 - sin2);
+      float height = sphere_cone_height(radius_, d2);
+      // Uniform in the cone: 1 - cos(theta) uniform in [0, height].
+      float h = u.x * height;
+      float cos_t = 1 - h, sin2_t = h * (2 - h), sin_t = safe_sqrt(sin2_t);
+      float phi = 2 * kPi * u.y;
       Frame f = Frame::from_normal(to_c / d);
-      Vec3 w = f.to_world(square_to_uniform_cone(u, cos_max));
-      // Distance to the sphere along w (near root).
-      float b = dot(w, to_c);
-      float disc = b * b - (d2 - radius_ * radius_);
-      float t = b - safe_sqrt(disc);
-      return LightSample{w, std::max(t, 0.0f), L_, 1.0f / (2 * kPi * (1 - cos_max)), false};
+      Vec3 w = normalize(f.to_world({sin_t * std::cos(phi), sin_t * std::sin(phi), cos_t}));
+      // Near root of the ray-sphere intersection; r^2 - d^2 sin^2 has no cancellation
+      // since sin^2(theta) <= r^2 / d^2 by construction.
+      float t = d * cos_t - safe_sqrt(radius_ * radius_ - d2 * sin2_t);
+      return LightSample{w, std::max(t, 0.0f), L_, 1.0f / (2 * kPi * height), false};
     }
     case LightType::Distant: {
       if (cos_half_ >= 1.0f) return LightSample{to_light_, kInf, L_, 1.0f, true};
@@ -138,15 +177,18 @@ std::optional<LightSample> Light::sample(Vec3 p, Vec2 u) const {
 float Light::pdf(Vec3 p, Vec3 wi, float t) const {
   switch (type_) {
     case LightType::Quad: {
-      float cos_l = -dot(wi, n_);
-      if (two_sided_) cos_l = std::abs(cos_l);
+      if (!two_sided_ && !(dot(p - corner_, n_) > 0)) return 0.0f;
+      if (rectangle_) {
+        double S = SphericalRectangle(p, corner_, eu_, ev_).solid_angle();
+        if (S >= SphericalRectangle::kMinSolidAngle) return float(1 / S);
+      }
+      float cos_l = std::abs(dot(wi, n_));
       return cos_l > 0 ? t * t / (cos_l * area_) : 0.0f;
     }
     case LightType::Sphere: {
       float d2 = length_squared(center_ - p);
       if (d2 <= radius_ * radius_) return 0.0f;
-      float cos_max = safe_sqrt(1 - radius_ * radius_ / d2);
-      return 1.0f / (2 * kPi * (1 - cos_max));
+      return 1.0f / (2 * kPi * sphere_cone_height(radius_, d2));
     }
     case LightType::Distant:
       if (cos_half_ >= 1.0f || dot(wi, to_light_) < cos_half_) return 0.0f;
@@ -159,6 +201,56 @@ float Light::pdf(Vec3 p, Vec3 wi, float t) const {
     }
   }
   return 0.0f;
+}
+
+float Light::power(float R) const {
+  switch (type_) {
+    case LightType::Quad:
+      return kPi * area_ * L_.luminance() * (two_sided_ ? 2.0f : 1.0f);
+    case LightType::Sphere:
+      return 4 * kPi * kPi * radius_ * radius_ * L_.luminance();
+    case LightType::Distant:
+      return kPi * R * R * E_.luminance();
+    case LightType::Environment:
+      return 4 * kPi * kPi * R * R * average_luminance_;
+  }
+  return 0;
+}
+
+float Light::irradiance_bound(Vec3 n) const {
+  if (type_ == LightType::Environment) return kPi * average_luminance_;
+  if (type_ != LightType::Distant) return 0;
+  if (length_squared(n) == 0) return E_.luminance();
+  float c = dot(n, to_light_);
+  if (cos_half_ < 1.0f) {
+    // The cone's direction closest to n: cos(max(0, theta - theta_half)).
+    float theta = std::acos(std::clamp(c, -1.0f, 1.0f)) - std::acos(cos_half_);
+    c = theta <= 0 ? 1.0f : std::cos(theta);
+  }
+  return E_.luminance() * std::max(c, 0.0f);
+}
+
+LightBounds Light::bounds() const {
+  LightBounds b;
+  if (type_ == LightType::Quad) {
+    Vec3 c[4] = {corner_, corner_ + eu_, corner_ + ev_, corner_ + eu_ + ev_};
+    b.lo = b.hi = c[0];
+    for (const Vec3& q : c) {
+      b.lo = vmin(b.lo, q);
+      b.hi = vmax(b.hi, q);
+    }
+    b.phi = L_.luminance() * area_;
+    b.axis = n_;
+    b.cos_o = 1;
+    b.two_sided = two_sided_;
+  } else if (type_ == LightType::Sphere) {
+    b.lo = center_ - Vec3(radius_);
+    b.hi = center_ + Vec3(radius_);
+    b.phi = L_.luminance() * kPi * radius_ * radius_;
+    b.cos_o = -1;  // normals in every direction
+  }
+  b.cos_e = 0;  // each surface element emits into its hemisphere
+  return b;
 }
 
 std::optional<float> Light::intersect(const Ray& r, Rgb& Le) const {

@@ -58,6 +58,7 @@ std::unique_ptr<RenderScene> build_render_scene(const Shot& shot, int frame,
     rs->lights.emplace_back(l, map);
     if (rs->lights.back().is_infinite()) rs->infinite_lights.push_back(int(rs->lights.size() - 1));
   }
+  rs->commit_lights();
   return rs;
 }
 

@@ -11,6 +11,7 @@
 #include "shading/bsdf/bsdf.h"
 #include "src/core/image.h"
 #include "src/render/camera.h"
+#include "src/render/light_sampler.h"
 #include "src/render/lights.h"
 #include "src/render/subsurface.h"
 #include "src/scene/shot.h"
@@ -29,12 +30,18 @@ struct RenderScene {
   /// Per material index: the subsurface material, or empty for BSDF materials.
   std::vector<std::optional<SubsurfaceMaterial>> subsurface_materials;
   std::vector<Light> lights;
-  std::vector<int> infinite_lights;          ///< indices of distant/environment lights
+  std::vector<int> infinite_lights;  ///< indices of distant/environment lights
+  /// Chooses the light of each next-event estimate (commit_lights() builds it).
+  std::unique_ptr<LightSampler> light_sampler;
+  size_t committed_lights = 0;               ///< lights.size() at the last commit_lights()
   std::vector<std::unique_ptr<Image>> maps;  ///< environment images owned here
   DirectStrategy strategy = DirectStrategy::Mis;
   bool motion_vectors = false;  ///< the "motion" AOV is requested
   size_t triangle_count = 0;
 
+  /// After the lights are added (and accel.commit()): puts the area lights into the ray
+  /// scene and builds the light sampler of settings.light_sampler (src/render/scene_lights.cpp).
+  void commit_lights();
   /// The BSDF of a mesh's material at texture coordinates uv.
   Bsdf bsdf(int mesh, Vec2 uv = {}) const;
   /// The subsurface material of a mesh, or null.

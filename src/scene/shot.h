@@ -20,6 +20,10 @@ namespace dermis {
 
 enum class PixelFilter { BlackmanHarris, Gaussian, Box };
 
+/// How next-event estimation chooses a light (render.light_sampler): uniformly, in
+/// proportion to power, or by a light BVH's importance at the shading point.
+enum class LightSampling { Uniform, Power, Bvh };
+
 struct RenderSettings {
   int width = 640, height = 360;
   int spp = 16;
@@ -35,6 +39,7 @@ struct RenderSettings {
   /// Triangle budget of each subdivided object (its estimate is checked before dicing);
   /// the same default as geometry/subdiv's kDefaultMaxTriangles.
   uint64_t max_triangles = 50'000'000;
+  LightSampling light_sampler = LightSampling::Bvh;
 };
 
 struct CameraDesc {

@@ -26,8 +26,10 @@ using scene_detail::Reader;
 
 const std::vector<std::string> kTopKeys = {"$schema", "version",   "render",  "camera",
                                            "lights",  "materials", "objects", "color"};
-const std::vector<std::string> kRenderKeys = {"resolution", "spp",  "max_depth", "rr_depth", "seed",         "filter",
-                                              "output",     "aovs", "frames",    "fps",      "max_triangles"};
+const std::vector<std::string> kRenderKeys = {"resolution", "spp",    "max_depth",     "rr_depth",
+                                              "seed",       "filter", "output",        "aovs",
+                                              "frames",     "fps",    "max_triangles", "light_sampler"};
+const std::vector<std::string> kLightSamplers = {"uniform", "power", "bvh"};  // LightSampling order
 const std::vector<std::string> kFilterTypes = {"blackman-harris", "gaussian", "box"};
 const std::vector<std::string> kAovs = {"albedo", "N", "Z", "motion", "sss"};
 const std::vector<std::string> kCameraKeys = {"type",           "fov",     "look_at",       "matrix",   "aperture",
@@ -192,6 +194,10 @@ void ShotParser::parse_render(const Json& j, const std::string& p) {
   opt(j, p, "max_triangles", [&](const Json& v, const std::string& q) {
     int64_t n = 0;
     if (r_.read_int64(v, q, n, Range::at_least(1))) rs.max_triangles = uint64_t(n);
+  });
+  opt(j, p, "light_sampler", [&](const Json& v, const std::string& q) {
+    int t;
+    if (r_.read_enum(v, q, kLightSamplers, t, "light sampler")) rs.light_sampler = LightSampling(t);
   });
 }
 

@@ -75,6 +75,7 @@ void add_mesh(RenderScene& s, TriangleMesh m, int material) {
 void add_light(RenderScene& s, const LightDesc& l) {
   s.lights.emplace_back(l, nullptr);
   if (s.lights.back().is_infinite()) s.infinite_lights.push_back(int(s.lights.size() - 1));
+  s.commit_lights();
 }
 
 DiffStats channel_difference(const Image& a, const Image& b, int channel, bool only_covered) {

@@ -1,6 +1,6 @@
 # Shot loader: good shots parse to their values, every error path names file + pointer.
 dermis_add_test(NAME scene_test SOURCES shot_loader_test.cpp shot_errors_test.cpp frame_path_test.cpp motion_keys_test.cpp subsurface_keys_test.cpp
-                     subdiv_keys_test.cpp
+                     subdiv_keys_test.cpp light_sampler_key_test.cpp
                 LIBS dermis_scene)
 # why: an absolute path, so that the binary also runs from the build directory.
 target_compile_definitions(scene_test PRIVATE DERMIS_TEST_SCENES="${DERMIS_ROOT}/tests/scenes")

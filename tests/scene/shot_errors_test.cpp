@@ -98,7 +98,7 @@ TEST(ShotErrors, UnknownKeySuggestsTheNearestValidKey) {
 TEST(ShotErrors, UnknownKeyWithoutANearMissListsTheValidKeys) {
   expect_error(shot(R"("render": {"threads": 4})"), "/render/threads",
                "unknown key \"threads\" (valid: resolution, spp, max_depth, rr_depth, seed, filter, output, aovs, "
-               "frames, fps, max_triangles)");
+               "frames, fps, max_triangles, light_sampler)");
 }
 
 TEST(ShotErrors, KeyOfAnotherLightTypeSaysWhatThisTypeTakes) {

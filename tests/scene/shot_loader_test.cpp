@@ -41,6 +41,7 @@ TEST(GoodShot, AllKeysParseToTheirValues) {
   EXPECT_EQ(r.frame_start, 3);
   EXPECT_EQ(r.frame_end, 5);
   EXPECT_FLOAT_EQ(r.fps, 25);
+  EXPECT_EQ(r.light_sampler, LightSampling::Power);
 
   const CameraDesc& c = s.camera;
   EXPECT_FLOAT_EQ(c.fov_degrees, 30);
@@ -123,6 +124,7 @@ TEST(GoodShot, AbsentKeysGetTheDocumentedDefaults) {
   EXPECT_EQ(r.frame_start, 1);
   EXPECT_EQ(r.frame_end, 1);
   EXPECT_FLOAT_EQ(r.fps, 24);
+  EXPECT_EQ(r.light_sampler, LightSampling::Bvh);
 
   const CameraDesc& c = s.camera;
   EXPECT_FLOAT_EQ(c.fov_degrees, 40);

@@ -1,0 +1,48 @@
+#pragma once
+/// Uniform sampling of the solid angle a rectangle subtends from a point: the
+/// area-preserving parametrization of spherical rectangles of Ureña, Fajardo and King,
+/// "An Area-Preserving Parametrization for Spherical Rectangles", EGSR 2013.
+///
+/// The rectangle is given by a corner and two perpendicular edges. Seen from the point o,
+/// its projection on the unit sphere is a spherical quadrilateral of solid angle S (the
+/// sum of its internal angles minus 2 pi). The map takes u in [0,1)^2 to a point of the
+/// rectangle whose direction from o is uniformly distributed over that solid angle, so the
+/// density is 1/S per steradian.
+///
+/// Numerics: S is a small difference of angles near 2 pi. Everything is computed in
+/// double precision, which keeps S to ~1e-15 sr absolute; the caller should still fall back
+/// to area sampling below a small solid angle (kMinSolidAngle), where the two densities
+/// are nearly identical anyway and area sampling is cheaper.
+
+#include <optional>
+
+#include "src/core/vec.h"
+
+namespace dermis {
+
+class SphericalRectangle {
+ public:
+  /// Below this solid angle (steradians) light sampling uses area sampling instead.
+  static constexpr double kMinSolidAngle = 1e-6;
+
+  /// The rectangle corner + a*edge_u + b*edge_v (a, b in [0,1]) seen from `o`. The edges
+  /// must be perpendicular (the caller checks). The solid angle is 0 when o lies in the
+  /// rectangle's plane.
+  SphericalRectangle(Vec3 o, Vec3 corner, Vec3 edge_u, Vec3 edge_v);
+
+  /// Solid angle of the rectangle seen from o, in steradians.
+  double solid_angle() const { return S_; }
+  /// The point of the rectangle whose direction from o is the image of u; uniform in
+  /// solid angle. Only meaningful when solid_angle() > 0.
+  Vec3 sample(double u1, double u2) const;
+
+ private:
+  struct D3 {
+    double x, y, z;
+  };
+  D3 o_, x_, y_, z_;  // origin and the rectangle's local frame (z points away from o)
+  double x0_, x1_, y0_, y1_, z0_;
+  double b0_, b1_, k_, S_;
+};
+
+}  // namespace dermis
