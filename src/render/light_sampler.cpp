@@ -8,8 +8,8 @@
 
 namespace dermis {
 
-bool nee_light(const std::vector<Light>& lights, size_t i) {
-  if (!lights[i].is_constant_environment()) return true;
+bool nee_light(const std::vector<Light>& lights, size_t i, bool constant_environment) {
+  if (!lights[i].is_constant_environment() || constant_environment) return true;
   for (size_t j = 0; j < lights.size(); ++j)
     if (j != i) return false;  // another light exists: the environment is left to BSDF sampling
   return true;
@@ -31,9 +31,9 @@ namespace {
 
 class UniformSampler final : public LightSampler {
  public:
-  explicit UniformSampler(const std::vector<Light>& lights) : nee_(lights.size(), false) {
+  UniformSampler(const std::vector<Light>& lights, bool env) : nee_(lights.size(), false) {
     for (size_t i = 0; i < lights.size(); ++i)
-      if (nee_light(lights, i)) {
+      if (nee_light(lights, i, env)) {
         ids_.push_back(int(i));
         nee_[i] = true;
       }
@@ -55,10 +55,10 @@ class UniformSampler final : public LightSampler {
 
 class PowerSampler final : public LightSampler {
  public:
-  PowerSampler(const std::vector<Light>& lights, float radius) : cell_(lights.size(), -1) {
+  PowerSampler(const std::vector<Light>& lights, float radius, bool env) : cell_(lights.size(), -1) {
     std::vector<float> w;
     for (size_t i = 0; i < lights.size(); ++i) {
-      if (!nee_light(lights, i)) continue;
+      if (!nee_light(lights, i, env)) continue;
       float p = lights[i].power(radius);
       if (!(p > 0) || !std::isfinite(p)) continue;
       cell_[i] = int(ids_.size());
@@ -90,11 +90,11 @@ class PowerSampler final : public LightSampler {
 
 class BvhSampler final : public LightSampler {
  public:
-  explicit BvhSampler(const std::vector<Light>& lights) : in_tree_(lights.size(), false) {
+  BvhSampler(const std::vector<Light>& lights, bool env) : in_tree_(lights.size(), false) {
     std::vector<LightBounds> bounds;
     std::vector<int> ids;
     for (size_t i = 0; i < lights.size(); ++i) {
-      if (!nee_light(lights, i)) continue;
+      if (!nee_light(lights, i, env)) continue;
       if (lights[i].is_area()) {
         bounds.push_back(lights[i].bounds());
         ids.push_back(int(i));
@@ -108,7 +108,8 @@ class BvhSampler final : public LightSampler {
   }
 
   std::optional<LightPick> sample(Vec3 p, Vec3 n, float u) const override {
-    // First among the lights at infinity and the tree, by their bounds at (p, n).
+    if (infinite_.empty()) return tree_.sample(p, n, u);  // the tree alone: no cut to weigh
+    // First among the lights at infinity and the tree, by their estimates at (p, n).
     float w_tree = tree_.tree_importance(p, n);
     float total = w_tree;
     for (const Light& l : infinite_) total += l.irradiance_bound(n);
@@ -135,6 +136,7 @@ class BvhSampler final : public LightSampler {
 
   float pmf(Vec3 p, Vec3 n, int light) const override {
     if (light < 0 || size_t(light) >= in_tree_.size()) return 0;
+    if (infinite_.empty()) return tree_.pmf(p, n, light);
     float w_tree = tree_.tree_importance(p, n);
     float total = w_tree, w_light = 0;
     for (size_t i = 0; i < infinite_.size(); ++i) {
@@ -159,16 +161,16 @@ class BvhSampler final : public LightSampler {
 }  // namespace
 
 std::unique_ptr<LightSampler> make_light_sampler(LightSampling type, const std::vector<Light>& lights,
-                                                 float scene_radius) {
+                                                 float scene_radius, bool constant_environment) {
   switch (type) {
     case LightSampling::Uniform:
-      return std::make_unique<UniformSampler>(lights);
+      return std::make_unique<UniformSampler>(lights, constant_environment);
     case LightSampling::Power:
-      return std::make_unique<PowerSampler>(lights, scene_radius);
+      return std::make_unique<PowerSampler>(lights, scene_radius, constant_environment);
     case LightSampling::Bvh:
       break;
   }
-  return std::make_unique<BvhSampler>(lights);
+  return std::make_unique<BvhSampler>(lights, constant_environment);
 }
 
 }  // namespace dermis

@@ -39,8 +39,10 @@
 
 namespace dermis {
 
-/// Whether next-event estimation samples lights[i] (the rule above).
-bool nee_light(const std::vector<Light>& lights, size_t i);
+/// Whether next-event estimation samples lights[i] (the rule above; with
+/// `constant_environment` set, a constant environment is sampled like any light, for
+/// comparisons in benchmarks).
+bool nee_light(const std::vector<Light>& lights, size_t i, bool constant_environment = false);
 
 class LightSampler {
  public:
@@ -55,9 +57,9 @@ class LightSampler {
 };
 
 /// A sampler of the given type over `lights`; `scene_radius` bounds the scene (for the
-/// power of lights at infinity).
+/// power of lights at infinity); `constant_environment` as in nee_light.
 std::unique_ptr<LightSampler> make_light_sampler(LightSampling type, const std::vector<Light>& lights,
-                                                 float scene_radius);
+                                                 float scene_radius, bool constant_environment = false);
 
 /// The shot-file name of a sampler type ("uniform", "power", "bvh").
 const char* light_sampling_name(LightSampling type);

@@ -114,7 +114,7 @@ std::optional<LightSample> Light::sample(Vec3 p, Vec2 u) const {
       // A one-sided quad lights only the side its normal points to.
       float side = dot(p - corner_, n_);
       if (!two_sided_ && !(side > 0)) return std::nullopt;
-      if (rectangle_) {
+      if (rectangle_ && !area_only_) {
         SphericalRectangle sr(p, corner_, eu_, ev_);
         double S = sr.solid_angle();
         if (S >= SphericalRectangle::kMinSolidAngle) {
@@ -178,7 +178,7 @@ float Light::pdf(Vec3 p, Vec3 wi, float t) const {
   switch (type_) {
     case LightType::Quad: {
       if (!two_sided_ && !(dot(p - corner_, n_) > 0)) return 0.0f;
-      if (rectangle_) {
+      if (rectangle_ && !area_only_) {
         double S = SphericalRectangle(p, corner_, eu_, ev_).solid_angle();
         if (S >= SphericalRectangle::kMinSolidAngle) return float(1 / S);
       }

@@ -86,6 +86,9 @@ class Light {
   LightBounds bounds() const;
   /// Whether a quad's edges are perpendicular (it is then sampled by solid angle).
   bool is_rectangle() const { return rectangle_; }
+  /// Sample a rectangle by area everywhere instead of by solid angle (for comparisons in
+  /// benchmarks; renders always use solid angle).
+  void set_area_sampling_only(bool on) { area_only_ = on; }
 
   // Shape of an area light, for building its geometry.
   Vec3 corner() const { return corner_; }
@@ -107,6 +110,7 @@ class Light {
   float area_ = 0;
   bool two_sided_ = false;
   bool rectangle_ = false;
+  bool area_only_ = false;
   // sphere
   Vec3 center_;
   float radius_ = 0;

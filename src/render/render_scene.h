@@ -33,7 +33,9 @@ struct RenderScene {
   std::vector<int> infinite_lights;  ///< indices of distant/environment lights
   /// Chooses the light of each next-event estimate (commit_lights() builds it).
   std::unique_ptr<LightSampler> light_sampler;
-  size_t committed_lights = 0;               ///< lights.size() at the last commit_lights()
+  size_t committed_lights = 0;  ///< lights.size() at the last commit_lights()
+  /// Light-sample a constant environment even with other lights (benchmark comparisons).
+  bool sample_constant_environment = false;
   std::vector<std::unique_ptr<Image>> maps;  ///< environment images owned here
   DirectStrategy strategy = DirectStrategy::Mis;
   bool motion_vectors = false;  ///< the "motion" AOV is requested

@@ -35,7 +35,7 @@ void RenderScene::commit_lights() {
   // sampler (1 for an empty scene).
   float radius = lo.x <= hi.x ? 0.5f * length(hi - lo) : 0.0f;
   if (!(radius > 0) || !std::isfinite(radius)) radius = 1;
-  light_sampler = make_light_sampler(settings.light_sampler, lights, radius);
+  light_sampler = make_light_sampler(settings.light_sampler, lights, radius, sample_constant_environment);
   committed_lights = lights.size();
 }
 

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace dermis {
 
@@ -21,8 +20,6 @@ V vnormalize(V a) {
   return l > 0 ? vscale(a, 1 / l) : V{0, 0, 0};
 }
 V to_d(Vec3 v) { return {v.x, v.y, v.z}; }
-// Internal angle between two great-circle edges from their (inward) plane normals.
-double angle_between(V a, V b) { return std::acos(std::clamp(-vdot(a, b), -1.0, 1.0)); }
 
 }  // namespace
 
@@ -48,29 +45,42 @@ SphericalRectangle::SphericalRectangle(Vec3 o, Vec3 corner, Vec3 edge_u, Vec3 ed
   x1_ = x0_ + exl;
   y1_ = y0_ + eyl;
   z0_ = z0;
-  b0_ = b1_ = k_ = S_ = 0;
+  S_ = 0;
   if (!(z0 < 0)) return;  // o in the plane: the rectangle is seen edge-on
-  // The rectangle's corners in the local frame, and the normals of the planes through o
-  // and each edge.
-  V v00{x0_, y0_, z0}, v01{x0_, y1_, z0}, v10{x1_, y0_, z0}, v11{x1_, y1_, z0};
-  V n0 = vnormalize(vcross(v00, v10));
-  V n1 = vnormalize(vcross(v10, v11));
-  V n2 = vnormalize(vcross(v11, v01));
-  V n3 = vnormalize(vcross(v01, v00));
-  double g0 = angle_between(n0, n1), g1 = angle_between(n1, n2);
-  double g2 = angle_between(n2, n3), g3 = angle_between(n3, n0);
-  b0_ = n0.z;
-  b1_ = n2.z;
-  k_ = 2 * std::numbers::pi - g2 - g3;
-  // Girard: the solid angle is the sum of the internal angles minus 2 pi.
-  S_ = std::max(g0 + g1 - k_, 0.0);
+  // The solid angle as two triangles by Van Oosterom and Strackee's formula ("The Solid
+  // Angle of a Plane Triangle", IEEE TBME 1983): tan(W/2) = |a.(b x c)| /
+  // (abc + (a.b)c + (a.c)b + (b.c)a); no acos and no cancellation for small angles, so
+  // float keeps ~1e-6 relative accuracy (this is all pdf() needs, on every BSDF hit).
+  Vec3 v00{float(x0_), float(y0_), float(z0)}, v01{float(x0_), float(y1_), float(z0)};
+  Vec3 v10{float(x1_), float(y0_), float(z0)}, v11{float(x1_), float(y1_), float(z0)};
+  float l00 = length(v00), l01 = length(v01), l10 = length(v10), l11 = length(v11);
+  auto triangle = [](Vec3 a, float la, Vec3 b, float lb, Vec3 c, float lc) {
+    float num = std::abs(dot(a, cross(b, c)));
+    float den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
+    return 2 * std::atan2(num, den);
+  };
+  S_ = double(triangle(v00, l00, v10, l10, v11, l11) + triangle(v00, l00, v11, l11, v01, l01));
 }
 
 Vec3 SphericalRectangle::sample(double u1, double u2) const {
-  // First the x coordinate: the sub-rectangle [x0, xu] covers the fraction u1 of S.
-  double au = u1 * S_ + k_;
-  double fu = (std::cos(au) * b0_ - b1_) / std::sin(au);
-  double cu = std::copysign(1.0, fu) / std::sqrt(fu * fu + b0_ * b0_);
+  // The normals of the planes through o and the edges at x0 (n0: the y0 edge's, n2: the
+  // y1 edge's, n3: the x0 edge's); the internal angles g2, g3 at the x0 edge give
+  // k = 2 pi - g2 - g3 (Ureña et al., section 3), used here through its cosine and sine
+  // only (no acos).
+  V v00{x0_, y0_, z0_}, v01{x0_, y1_, z0_}, v10{x1_, y0_, z0_}, v11{x1_, y1_, z0_};
+  V n0 = vnormalize(vcross(v00, v10));
+  V n2 = vnormalize(vcross(v11, v01));
+  V n3 = vnormalize(vcross(v01, v00));
+  double c2 = std::clamp(-vdot(n2, n3), -1.0, 1.0), c3 = std::clamp(-vdot(n3, n0), -1.0, 1.0);
+  double s2 = std::sqrt(1 - c2 * c2), s3 = std::sqrt(1 - c3 * c3);
+  double cos_k = c2 * c3 - s2 * s3, sin_k = -(s2 * c3 + c2 * s3);
+  double b0 = n0.z, b1 = n2.z;
+  // First the x coordinate: the sub-rectangle [x0, xu] covers the fraction u1 of S, at the
+  // angle au = u1 S + k.
+  double cs = std::cos(u1 * S_), sn = std::sin(u1 * S_);
+  double cos_au = cs * cos_k - sn * sin_k, sin_au = sn * cos_k + cs * sin_k;
+  double fu = (cos_au * b0 - b1) / sin_au;
+  double cu = std::copysign(1.0, fu) / std::sqrt(fu * fu + b0 * b0);
   if (std::isnan(cu)) cu = 0;  // sin(au) = 0 with a zero numerator: the middle
   cu = std::clamp(cu, -1.0, 1.0);
   double xu = -(cu * z0_) / std::sqrt(std::max(1 - cu * cu, 0.0));

@@ -9,10 +9,13 @@
 /// rectangle whose direction from o is uniformly distributed over that solid angle, so the
 /// density is 1/S per steradian.
 ///
-/// Numerics: S is a small difference of angles near 2 pi. Everything is computed in
-/// double precision, which keeps S to ~1e-15 sr absolute; the caller should still fall back
-/// to area sampling below a small solid angle (kMinSolidAngle), where the two densities
-/// are nearly identical anyway and area sampling is cheaper.
+/// Numerics: the paper's S (the sum of the internal angles minus 2 pi) is a small
+/// difference of angles near 2 pi. Here S comes from Van Oosterom and Strackee's formula for
+/// the two triangles of the rectangle, which has no such cancellation and no acos (the
+/// density needs nothing else, so pdf evaluations stay cheap: float suffices there), and
+/// the sampling map is computed in double precision. The caller still falls back to area sampling below a small solid
+/// angle (kMinSolidAngle), where the two densities are nearly identical anyway and area
+/// sampling is cheaper.
 
 #include <optional>
 
@@ -42,7 +45,7 @@ class SphericalRectangle {
   };
   D3 o_, x_, y_, z_;  // origin and the rectangle's local frame (z points away from o)
   double x0_, x1_, y0_, y1_, z0_;
-  double b0_, b1_, k_, S_;
+  double S_;
 };
 
 }  // namespace dermis
