@@ -4,9 +4,9 @@
 //   bench_lights [--res WxH] [--spp N] [--threads N] [--example-res WxH] [--example-spp N]
 //                [--no-example] [--images DIR]
 //
-// 1. A scene of 100 lights (a grid of small quads and spheres of powers spread over two
-//    orders of magnitude, at varied heights, over a floor with a few boxes) rendered with
-//    the uniform, power and BVH light samplers at equal spp.
+// 1. examples/06_many_lights (a grid of 100 small quads and spheres of powers spread over
+//    two orders of magnitude, at varied heights, over a floor with a few objects) rendered
+//    with the uniform, power and BVH light samplers at equal spp.
 // 2. examples/04_subsurface rendered with the light sampling of before (uniform choice
 //    among all lights, the constant environment included; quads sampled by area) and
 //    with each change added in turn: the constant environment left to BSDF sampling,
@@ -36,77 +36,6 @@ using namespace dermis;
 namespace {
 
 int g_threads = 0;
-
-TriangleMesh box(Vec3 lo, Vec3 hi) {
-  TriangleMesh m;
-  m.name = "box";
-  for (int i = 0; i < 8; ++i) m.positions.push_back({i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z});
-  // Outward-wound faces (-x, +x, -y, +y, -z, +z).
-  m.indices = {0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5, 0, 1, 5, 0, 5, 4,
-               2, 6, 7, 2, 7, 3, 0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6};
-  return m;
-}
-
-std::unique_ptr<RenderScene> hundred_lights(LightSampling type, uint64_t seed, int w, int h, int spp) {
-  // why: seed and sampler are set again per measurement; the scene is built once.
-  auto s = std::make_unique<RenderScene>();
-  s->settings.width = w;
-  s->settings.height = h;
-  s->settings.spp = spp;
-  s->settings.max_depth = 3;
-  s->settings.seed = seed;
-  s->settings.light_sampler = type;
-  CameraDesc cam;
-  cam.fov_degrees = 45;
-  cam.camera_to_world = Transform::look_at({0, 9, 13}, {0, 0, 0}, {0, 1, 0});
-  s->camera = std::make_unique<Camera>(cam, w, h);
-  MaterialDesc floor, grey;
-  floor.albedo = Rgb(0.5f);
-  grey.albedo = Rgb(0.7f, 0.6f, 0.5f);
-  s->materials = {floor, grey};
-  TriangleMesh f;
-  f.name = "floor";
-  f.positions = {{-30, 0, -30}, {30, 0, -30}, {30, 0, 30}, {-30, 0, 30}};
-  f.indices = {0, 2, 1, 0, 3, 2};
-  s->accel.add(std::move(f));
-  s->mesh_material.push_back(0);
-  for (auto [lo, hi] : {std::pair{Vec3{-6, 0, -2}, Vec3{-4, 1.2f, 0}}, std::pair{Vec3{1, 0, 1}, Vec3{2.5f, 0.8f, 4}},
-                        std::pair{Vec3{3, 0, -5}, Vec3{4, 2.0f, -4}}}) {
-    s->accel.add(box(lo, hi));
-    s->mesh_material.push_back(1);
-  }
-  s->accel.commit();
-  Pcg32 rng(5);
-  for (int i = 0; i < 100; ++i) {
-    float x = 2 * float(i % 10) - 9, z = 2 * float(i / 10) - 9;
-    // Powers spread log-uniformly over two orders of magnitude, warm to cool colours.
-    float intensity = 4 * std::pow(100.0f, rng.uniform());
-    float t = rng.uniform();
-    LightDesc l;
-    l.color = Rgb(1, 0.7f + 0.3f * t, 0.4f + 0.6f * t);
-    if (i % 3 == 0) {
-      l.type = LightType::Sphere;
-      l.center = {x, 2 + 1.5f * rng.uniform(), z};
-      l.radius = 0.1f;
-      l.intensity = intensity;
-    } else {
-      l.type = LightType::Quad;
-      float y = 2 + 1.5f * rng.uniform();
-      l.corner = {x - 0.15f, y, z - 0.15f};
-      l.edge_u = {0.3f, 0, 0};  // emits down
-      l.edge_v = {0, 0, 0.3f};
-      l.intensity = intensity * 0.35f;
-    }
-    s->lights.emplace_back(l, nullptr);
-  }
-  LightDesc env;
-  env.type = LightType::Environment;
-  env.intensity = 0.02f;
-  s->lights.emplace_back(env, nullptr);
-  s->infinite_lights = {100};
-  s->commit_lights();
-  return s;
-}
 
 struct Noise {
   double variance = 0, object_variance = 0;
@@ -265,9 +194,14 @@ int main(int argc, char** argv) {
   }
   try {
     print_sampling_costs();
-    std::printf("100 lights (67 quads, 33 spheres, powers over 2 decades) over a floor, %dx%d, %d spp:\n", w, h, spp);
+    std::printf("examples/06_many_lights: 100 lights (67 quads, 33 spheres, powers over 2 decades), %dx%d, %d spp:\n",
+                w, h, spp);
     Noise base;
-    auto lights_scene = hundred_lights(LightSampling::Uniform, 0, w, h, spp);
+    Shot lights_shot = load_shot(std::string(kSourceDir) + "/examples/06_many_lights/shot.json");
+    lights_shot.render.width = w;
+    lights_shot.render.height = h;
+    lights_shot.render.spp = spp;
+    auto lights_scene = build_render_scene(lights_shot, 1, [](const std::string& p) { return read_image(p); });
     std::vector<bool> skip = light_pixels(*lights_scene);
     for (LightSampling t : {LightSampling::Uniform, LightSampling::Power, LightSampling::Bvh}) {
       lights_scene->settings.light_sampler = t;
