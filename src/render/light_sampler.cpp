@@ -100,7 +100,7 @@ class BvhSampler final : public LightSampler {
         ids.push_back(int(i));
         in_tree_[i] = true;
       } else {
-        infinite_.push_back(lights[i]);
+        infinite_.push_back(lights[i].irradiance_bound());
         infinite_ids_.push_back(int(i));
       }
     }
@@ -112,12 +112,12 @@ class BvhSampler final : public LightSampler {
     // First among the lights at infinity and the tree, by their estimates at (p, n).
     float w_tree = tree_.tree_importance(p, n);
     float total = w_tree;
-    for (const Light& l : infinite_) total += l.irradiance_bound(n);
+    for (const IrradianceBound& b : infinite_) total += b(n);
     if (!(total > 0)) return std::nullopt;
     float x = u * total;
     int last = -1;  // last light at infinity with a positive weight
     for (size_t i = 0; i < infinite_.size(); ++i) {
-      float w = infinite_[i].irradiance_bound(n);
+      float w = infinite_[i](n);
       if (!(w > 0)) continue;
       if (x < w) return LightPick{infinite_ids_[i], w / total};
       x -= w;
@@ -126,7 +126,7 @@ class BvhSampler final : public LightSampler {
     if (!(w_tree > 0)) {
       // Rounding carried u past the last positive weight.
       if (last < 0) return std::nullopt;
-      return LightPick{infinite_ids_[size_t(last)], infinite_[size_t(last)].irradiance_bound(n) / total};
+      return LightPick{infinite_ids_[size_t(last)], infinite_[size_t(last)](n) / total};
     }
     auto pick = tree_.sample(p, n, std::clamp(x / w_tree, 0.0f, kOneMinusEpsilon));
     if (!pick) return std::nullopt;
@@ -140,7 +140,7 @@ class BvhSampler final : public LightSampler {
     float w_tree = tree_.tree_importance(p, n);
     float total = w_tree, w_light = 0;
     for (size_t i = 0; i < infinite_.size(); ++i) {
-      float w = infinite_[i].irradiance_bound(n);
+      float w = infinite_[i](n);
       total += w;
       if (infinite_ids_[i] == light) w_light = w;
     }
@@ -153,7 +153,7 @@ class BvhSampler final : public LightSampler {
 
  private:
   std::vector<bool> in_tree_;
-  std::vector<Light> infinite_;  // the sampled lights at infinity (copies: a few suns, one environment)
+  std::vector<IrradianceBound> infinite_;  // of the sampled lights at infinity
   std::vector<int> infinite_ids_;
   LightBvh tree_;
 };

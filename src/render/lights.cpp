@@ -217,17 +217,28 @@ float Light::power(float R) const {
   return 0;
 }
 
-float Light::irradiance_bound(Vec3 n) const {
-  if (type_ == LightType::Environment) return kPi * average_luminance_;
-  if (type_ != LightType::Distant) return 0;
-  if (length_squared(n) == 0) return E_.luminance();
-  float c = dot(n, to_light_);
-  if (cos_half_ < 1.0f) {
+float IrradianceBound::operator()(Vec3 n) const {
+  if (!directional || length_squared(n) == 0) return E;
+  float c = dot(n, dir);
+  if (cos_half < 1.0f) {
     // The cone's direction closest to n: cos(max(0, theta - theta_half)).
-    float theta = std::acos(std::clamp(c, -1.0f, 1.0f)) - std::acos(cos_half_);
+    float theta = std::acos(std::clamp(c, -1.0f, 1.0f)) - std::acos(cos_half);
     c = theta <= 0 ? 1.0f : std::cos(theta);
   }
-  return E_.luminance() * std::max(c, 0.0f);
+  return E * std::max(c, 0.0f);
+}
+
+IrradianceBound Light::irradiance_bound() const {
+  IrradianceBound b;
+  if (type_ == LightType::Environment) {
+    b.E = kPi * average_luminance_;
+  } else if (type_ == LightType::Distant) {
+    b.E = E_.luminance();
+    b.dir = to_light_;
+    b.cos_half = cos_half_;
+    b.directional = true;
+  }
+  return b;
 }
 
 LightBounds Light::bounds() const {

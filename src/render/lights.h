@@ -51,6 +51,17 @@ struct LightBounds {
   bool two_sided = false;
 };
 
+/// The largest irradiance (luminance) a light at infinity gives a surface with unit normal
+/// n (n = 0: a surface facing it): E max(0, cos) for a distant light (to the cone's nearest
+/// edge for an angular one), pi times the average radiance for an environment.
+struct IrradianceBound {
+  float E = 0;
+  Vec3 dir{0, 0, 1};  ///< towards a distant light
+  float cos_half = 1;
+  bool directional = false;
+  float operator()(Vec3 n) const;
+};
+
 class Light {
  public:
   /// `map` is the loaded lat-long image for an environment with a map (else null).
@@ -77,11 +88,9 @@ class Light {
   /// a scene bounded by a sphere of `scene_radius`: pi R^2 E for a distant light, 4 pi^2 R^2
   /// times the average radiance for an environment.
   float power(float scene_radius) const;
-  /// Luminance of the largest irradiance a light at infinity gives a surface with unit
-  /// normal n (n = 0: a surface facing it): E max(0, cos) for a distant light (the cone's
-  /// edge for an angular one), pi times the average radiance for an environment. 0 for area
-  /// lights.
-  float irradiance_bound(Vec3 n) const;
+  /// The irradiance bound of a light at infinity (E = 0 for area lights).
+  IrradianceBound irradiance_bound() const;
+  float irradiance_bound(Vec3 n) const { return irradiance_bound()(n); }
   /// Bounds of an area light's emission (area lights only).
   LightBounds bounds() const;
   /// Whether a quad's edges are perpendicular (it is then sampled by solid angle).
