@@ -25,20 +25,13 @@ struct Closest {
 
 Closest intersect_all(const RenderScene& s, const Ray& ray) {
   Closest c;
-  c.hit = s.accel.intersect(ray);
-  if (c.hit) c.t = c.hit->t;
-  Ray r = ray;
-  r.tmax = c.t;
-  for (size_t i = 0; i < s.lights.size(); ++i) {
-    if (!s.lights[i].is_area()) continue;
-    Rgb Le;
-    if (auto t = s.lights[i].intersect(r, Le)) {
-      c.t = *t;
-      r.tmax = *t;
-      c.light = int(i);
-      c.Le = Le;
-      c.hit.reset();
-    }
+  c.hit = s.accel.intersect(ray, HitScope::SurfacesAndLights);
+  if (!c.hit) return c;
+  c.t = c.hit->t;
+  if (c.hit->light >= 0) {
+    c.light = c.hit->light;
+    c.Le = s.lights[size_t(c.light)].radiance();
+    c.hit.reset();
   }
   return c;
 }
@@ -83,11 +76,14 @@ struct Emission {
   bool from_camera = true;
   float prev_pdf = 0;  ///< solid-angle pdf of the sample that made the ray
   Vec3 prev_p;
+  Vec3 prev_n;  ///< geometric normal there (the light sampler's pmf depends on it)
 };
 
 float emission_weight(const RenderScene& s, const Emission& e, int light, Vec3 d, float t) {
   if (e.from_camera) return 1;
-  float pick = 1.0f / float(s.lights.size());
+  // The probability next-event estimation at prev_p had of choosing this light.
+  float pick = s.light_sampler ? s.light_sampler->pmf(e.prev_p, e.prev_n, light) : 0.0f;
+  if (!(pick > 0)) return strategy_weight(s.strategy, false, e.prev_pdf, 0);
   return strategy_weight(s.strategy, false, e.prev_pdf, pick * s.lights[size_t(light)].pdf(e.prev_p, d, t));
 }
 
@@ -150,7 +146,7 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
     if (!sc.next) break;
     beta *= sc.weight;
     if (beta.is_black() || !beta.is_finite()) break;
-    em = {false, sc.pdf, sc.p};
+    em = {false, sc.pdf, sc.p, sc.ng};
     if (depth + 1 >= set.rr_depth) {
       // Russian roulette on the throughput; survivors are reweighted (unbiased).
       float q = std::max(0.05f, 1 - beta.max_component());

@@ -11,6 +11,7 @@
 #include "shading/material/material.h"
 #include "src/core/image.h"
 #include "src/render/camera.h"
+#include "src/render/light_sampler.h"
 #include "src/render/lights.h"
 #include "src/render/materials.h"
 #include "src/scene/shot.h"
@@ -27,7 +28,12 @@ struct RenderScene {
   std::vector<Material> materials;        ///< built once per shot (make_materials)
   std::vector<uint32_t> object_material;  ///< material index per object id
   std::vector<Light> lights;
-  std::vector<int> infinite_lights;          ///< indices of distant/environment lights
+  std::vector<int> infinite_lights;  ///< indices of distant/environment lights
+  /// Chooses the light of each next-event estimate (commit_lights() builds it).
+  std::unique_ptr<LightSampler> light_sampler;
+  size_t committed_lights = 0;  ///< lights.size() at the last commit_lights()
+  /// Light-sample a constant environment even with other lights (benchmark comparisons).
+  bool sample_constant_environment = false;
   std::vector<std::unique_ptr<Image>> maps;  ///< environment images owned here
   DirectStrategy strategy = DirectStrategy::Mis;
   bool motion_vectors = false;  ///< the "motion" AOV is requested
@@ -36,6 +42,9 @@ struct RenderScene {
   bool terminator_offset = true;
   size_t triangle_count = 0;
 
+  /// After the lights are added (and accel.commit()): puts the area lights into the ray
+  /// scene and builds the light sampler of settings.light_sampler (src/render/scene_lights.cpp).
+  void commit_lights();
   /// The material of an object.
   const Material& material(uint32_t object) const { return materials[object_material[object]]; }
   /// Adds an object's material (tests and tools that build scenes in code): the objects

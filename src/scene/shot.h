@@ -23,6 +23,10 @@ namespace dermis {
 
 enum class PixelFilter { BlackmanHarris, Gaussian, Box };
 
+/// How next-event estimation chooses a light (render.light_sampler): uniformly, in
+/// proportion to power, or by a light BVH's importance at the shading point.
+enum class LightSampling { Uniform, Power, Bvh };
+
 struct RenderSettings {
   int width = 640, height = 360;
   int spp = 16;
@@ -46,6 +50,7 @@ struct RenderSettings {
   int min_spp = 0;
   /// Bound of the in-memory texture tile cache in MiB (OpenImageIO's max_memory_MB).
   int texture_cache_mb = 1024;
+  LightSampling light_sampler = LightSampling::Bvh;
 };
 
 struct CameraDesc {

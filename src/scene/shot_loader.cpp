@@ -31,8 +31,9 @@ using scene_detail::Reader;
 const std::vector<std::string> kTopKeys = {"$schema", "version",   "render",  "camera",
                                            "lights",  "materials", "objects", "color"};
 const std::vector<std::string> kRenderKeys = {
-    "resolution", "spp", "max_depth",     "rr_depth",        "seed",    "filter",          "output", "aovs",
-    "frames",     "fps", "max_triangles", "noise_threshold", "min_spp", "texture_cache_mb"};
+    "resolution", "spp", "max_depth",     "rr_depth",        "seed",    "filter",           "output",       "aovs",
+    "frames",     "fps", "max_triangles", "noise_threshold", "min_spp", "texture_cache_mb", "light_sampler"};
+const std::vector<std::string> kLightSamplers = {"uniform", "power", "bvh"};  // LightSampling order
 const std::vector<std::string> kFilterTypes = {"blackman-harris", "gaussian", "box"};
 const std::vector<std::string> kAovs = {"albedo", "N", "Z", "motion", "sss", "samples"};
 const std::vector<std::string> kCameraKeys = {"type",           "fov",     "look_at",       "matrix",   "aperture",
@@ -240,6 +241,10 @@ void ShotParser::parse_render(const Json& j, const std::string& p) {
   opt(j, p, "texture_cache_mb", [&](const Json& v, const std::string& q) {
     // why: below a few tiles per texture the cache thrashes; 1 TiB is beyond any machine.
     r_.read_int(v, q, rs.texture_cache_mb, Range::closed(16, 1 << 20));
+  });
+  opt(j, p, "light_sampler", [&](const Json& v, const std::string& q) {
+    int t;
+    if (r_.read_enum(v, q, kLightSamplers, t, "light sampler")) rs.light_sampler = LightSampling(t);
   });
 }
 

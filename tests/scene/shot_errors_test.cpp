@@ -101,7 +101,7 @@ TEST(ShotErrors, UnknownKeyWithoutANearMissListsTheValidKeys) {
                "unknown key \"threads\" (valid: resolution, spp, max_depth, rr_depth, seed, filter, output, aovs, "
                "frames, fps, max_triangles, ");
   // Every key of the block is listed, whatever keys later features add.
-  expect_error(shot(R"("render": {"threads": 4})"), "/render/threads", "noise_threshold, min_spp");
+  expect_error(shot(R"("render": {"threads": 4})"), "/render/threads", "noise_threshold, min_spp, texture_cache_mb, light_sampler)");
 }
 
 TEST(ShotErrors, KeyOfAnotherLightTypeSaysWhatThisTypeTakes) {
