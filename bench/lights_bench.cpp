@@ -4,7 +4,7 @@
 //   bench_lights [--res WxH] [--spp N] [--threads N] [--example-res WxH] [--example-spp N]
 //                [--no-example] [--images DIR]
 //
-// 1. examples/06_many_lights (a grid of 100 small quads and spheres of powers spread over
+// 1. examples/08_many_lights (a grid of 100 small quads and spheres of powers spread over
 //    two orders of magnitude, at varied heights, over a floor with a few objects) rendered
 //    with the uniform, power and BVH light samplers at equal spp.
 // 2. examples/04_subsurface rendered with the light sampling of before (uniform choice
@@ -194,10 +194,10 @@ int main(int argc, char** argv) {
   }
   try {
     print_sampling_costs();
-    std::printf("examples/06_many_lights: 100 lights (67 quads, 33 spheres, powers over 2 decades), %dx%d, %d spp:\n",
+    std::printf("examples/08_many_lights: 100 lights (67 quads, 33 spheres, powers over 2 decades), %dx%d, %d spp:\n",
                 w, h, spp);
     Noise base;
-    Shot lights_shot = load_shot(std::string(kSourceDir) + "/examples/06_many_lights/shot.json");
+    Shot lights_shot = load_shot(std::string(kSourceDir) + "/examples/08_many_lights/shot.json");
     lights_shot.render.width = w;
     lights_shot.render.height = h;
     lights_shot.render.spp = spp;
