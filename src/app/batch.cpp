@@ -49,7 +49,7 @@ void check_shot_file(const std::string& path) {
   if (S_ISDIR(st.st_mode)) throw Error(path, "", "cannot open shot file: it is a folder");
   if (!S_ISREG(st.st_mode))
     throw Error(path, "",
-                std::string("cannot open shot file: not a regular file (") +
+                std::string("cannot open shot file: it is not a regular file (") +
                     (S_ISFIFO(st.st_mode) ? "a FIFO" : "a device or socket") + ")");
 }
 
@@ -321,6 +321,7 @@ void Batch::render_one(size_t i, ShotClock& clock) {
   const std::string label =
       clock.total > 1 ? fmt::format("frame {} ({}/{})", f, clock.index + 1, clock.total) : fmt::format("frame {}", f);
   nlohmann::json record = {{"frame", f}, {"host", temp_host_name()}, {"pid", ::getpid()}, {"exr", ff.exr}};
+  bool building = true;
   try {
     throw_if_interrupted();
     // A static shot is built once; an animated one per frame, reusing what did not change.
@@ -329,6 +330,7 @@ void Batch::render_one(size_t i, ShotClock& clock) {
       scene_ = build_render_scene(
           shot_, f, [](const std::string& p) { return read_image(p); }, materials_, &cache_);
     }
+    building = false;
     const double build_s = since(t0);
     clock.frame_overhead = build_s;
     Progress progress(label, cmd_.quiet, &clock);
@@ -383,6 +385,10 @@ void Batch::render_one(size_t i, ShotClock& clock) {
     throw;
   } catch (const std::exception& e) {
     const bool bad_input = dynamic_cast<const Error*>(&e) != nullptr;
+    // The first frame's scene completes the preflight: what only the built geometry shows
+    // (an object beyond the traced coordinates, a profile too short for float probes) stops
+    // the run before anything is written, as the shot's other errors do.
+    if (bad_input && building && clock.done == 0 && rendered_ == 0) throw;
     std::string what = dynamic_cast<const std::bad_alloc*>(&e) ? "out of memory" : e.what();
     failures_.push_back({f, what, bad_input});
     std::fprintf(stderr, "dermis: frame %d failed: %s\n", f, what.c_str());
@@ -432,9 +438,15 @@ int Batch::summary() {
   std::vector<int> failed;
   bool all_input = true;
   for (const FrameFailure& f : failures_) failed.push_back(f.frame), all_input = all_input && f.bad_input;
-  std::fprintf(stderr, "dermis: %zu of %zu frames failed: %s (first: frame %d: %s)\n", failures_.size(),
-               plan_.frames.size(), format_frame_list(failed).c_str(), failures_[0].frame,
-               failures_[0].message.c_str());
+  // why: one failure's message was printed just above; a long run repeats the first one
+  // here, where the end of a log shows it.
+  if (failures_.size() == 1)
+    std::fprintf(stderr, "dermis: %zu of %zu frames failed: %s\n", failures_.size(), plan_.frames.size(),
+                 format_frame_list(failed).c_str());
+  else
+    std::fprintf(stderr, "dermis: %zu of %zu frames failed: %s (first: frame %d: %s)\n", failures_.size(),
+                 plan_.frames.size(), format_frame_list(failed).c_str(), failures_[0].frame,
+                 failures_[0].message.c_str());
   return all_input ? kExitBadInput : kExitRenderFailure;
 }
 

@@ -1084,10 +1084,15 @@ void ShotParser::check_sequence(const std::string& pattern, const std::string& p
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) missing.push_back(path);
   }
-  if (!missing.empty())
+  if (!missing.empty()) {
+    // why: name every missing file a user must provide (a few; the count says the rest).
+    constexpr size_t kNamed = 8;
+    std::string names;
+    for (size_t i = 0; i < std::min(missing.size(), kNamed); ++i) names += (i ? ", " : "") + missing[i];
+    if (missing.size() > kNamed) names += ", and " + std::to_string(missing.size() - kNamed) + " more";
     r_.error(p, "mesh sequence is missing " + std::to_string(missing.size()) + " of the frames " +
-                    std::to_string(first) + "-" + std::to_string(last) + " it needs (first missing: " + missing[0] +
-                    ")");
+                    std::to_string(first) + "-" + std::to_string(last) + " it needs: " + names);
+  }
 }
 
 bool ShotParser::parse_transform(const Json& j, const std::string& p, Transform& out) {

@@ -175,12 +175,19 @@ TEST(Preflight, AllProblemsAreReportedTogether) {
   Scratch s("together");
   // Frames 1-2 exist; the motion AOV also needs frames 0 and 3.
   std::string shot = cage_sequence_shot(s.path(), 1, 2, "[0, 0]", "[\"motion\"]", "[1, 2]");
+  // The shot file's own errors come with a bad -o (the preflight's memory estimate needs a
+  // shot that loads).
   RunResult r = run_dermis("render " + shot + " --res 20000x20000 --max-memory 1G -o " + (s / "x/f.####.png"));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("must end in \".exr\""), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("--res"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("cube.0000.obj"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("cube.0003.obj"), std::string::npos) << r.err;
+  // A shot that loads: the output pattern and the memory estimate together.
+  std::string good = cage_sequence_shot(s.path(), 0, 3, "[0, 0]", "[\"motion\"]", "[1, 2]");
+  r = run_dermis("render " + good + " --res 20000x20000 --max-memory 1G -o " + (s / "x/f.####.png"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("must end in \".exr\""), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--res"), std::string::npos) << r.err;
   // A bad -o comes with the shot file's own errors (here a sequence missing frames 5-6).
   r = run_dermis("render " + shot + " --frames 5-6 -o " + (s / "x/f"));
   EXPECT_EQ(r.code, 2);

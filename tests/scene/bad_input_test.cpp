@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -57,11 +58,18 @@ CliRun render(const std::string& shot, const fs::path& out) {
   return r;
 }
 
+/// The error lines of a run: a problem the render stage finds (building a frame's scene)
+/// is reported by the batch loop as "dermis: frame F failed: <error>" and counted in its
+/// summary line; the error itself is what the manifest lists.
 std::vector<std::string> lines(const std::string& s) {
+  static const std::regex frame_failed(R"(^dermis: frame -?[0-9]+ failed: )");
+  static const std::regex summary(R"(^dermis: [0-9]+ of [0-9]+ frames? failed: )");
   std::vector<std::string> out;
   std::stringstream ss(s);
-  for (std::string l; std::getline(ss, l);)
-    if (!l.empty()) out.push_back(l);
+  for (std::string l; std::getline(ss, l);) {
+    if (l.empty() || std::regex_search(l, summary)) continue;
+    out.push_back(std::regex_replace(l, frame_failed, ""));
+  }
   return out;
 }
 
