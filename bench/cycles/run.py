@@ -1,0 +1,301 @@
+#!/usr/bin/env python3
+"""Dermis against Blender Cycles 3.4 on one matched scene (bench/cycles/README.md).
+
+Builds both renderers' scenes from scene.SCENE, renders each at several sample counts and
+once at a high sample count as its own reference (cached by a hash of the settings), and
+prints per renderer: CPU seconds per sample, RMSE against its own reference on the object
+and over the frame, the per-sample variance those imply (fit RMSE^2 = sigma^2 (1/n + 1/N_ref)),
+the CPU time to equal RMSE as a ratio Dermis / Cycles, and the difference of the two
+references' means on the object and on the floor.
+
+    bench/cycles/run.py [--quick] [--variants static,motion] [--spp 16,64,256] [--ref-spp 2048]
+
+Exit status: 0; 1 when a render fails; 2 for bad options or missing tools.
+"""
+import argparse
+import hashlib
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+import scene as scn  # noqa: E402
+
+TEST_SEED = 1
+REF_SEED = 7919  # independent of the test renders
+
+
+class BenchError(Exception):
+    def __init__(self, msg, code):
+        super().__init__(msg)
+        self.code = code
+
+
+def file_hash(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()[:16]
+
+
+def run_timed(cmd, log_path):
+    """Runs cmd; returns (wall seconds, CPU seconds of the process: user + system, all threads)."""
+    t0 = time.monotonic()
+    with open(log_path, "w") as log:
+        p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+        _, status, ru = os.wait4(p.pid, 0)
+    wall = time.monotonic() - t0
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        with open(log_path) as log:
+            tail = "".join(log.readlines()[-15:])
+        raise BenchError("render failed (exit %d): %s\n  log %s:\n%s" % (code, " ".join(cmd), log_path, tail), 1)
+    return wall, ru.ru_utime + ru.ru_stime
+
+
+def ensure_blender(path, allow_install):
+    exe = shutil.which(path)
+    if exe:
+        return exe
+    if path != "blender" or not allow_install:
+        raise BenchError("blender not found (%s); install Debian's package: apt-get install blender" % path, 2)
+    if os.geteuid() != 0:
+        raise BenchError("blender is not installed and this is not root: run `apt-get install blender` first", 2)
+    print("installing Debian's blender package (apt-get install blender) ...", flush=True)
+    r = subprocess.run(["apt-get", "install", "-y", "--no-install-recommends", "blender"])
+    if r.returncode != 0 or not shutil.which("blender"):
+        raise BenchError("apt-get install blender failed", 2)
+    return shutil.which("blender")
+
+
+def blender_version(exe):
+    out = subprocess.run([exe, "--version"], capture_output=True, text=True).stdout
+    return out.splitlines()[0].strip() if out else "unknown"
+
+
+def parse_duration(s):
+    """Cycles' human-readable time: [[HH:]MM:]SS.ss -> seconds."""
+    secs = 0.0
+    for part in s.strip().split(":"):
+        secs = secs * 60 + float(part)
+    return secs
+
+
+class Renderers:
+    def __init__(self, args, work):
+        self.args = args
+        self.work = work
+        self.blender = ensure_blender(args.blender, not args.no_install)
+        self.blender_version = blender_version(self.blender)
+        if not self.blender_version.startswith("Blender 3.4"):
+            print("warning: %s, the facts matched here are Cycles 3.4's" % self.blender_version, file=sys.stderr)
+        self.dermis_hash = file_hash(args.dermis)
+        self.script_hash = file_hash(os.path.join(HERE, "blender_scene.py"))
+
+    def dermis(self, shot_path, out_pattern, spp, seed):
+        out = out_pattern.replace("####", "0001")
+        cmd = [self.args.dermis, "render", shot_path, "-o", out_pattern, "--spp", str(spp), "--seed", str(seed),
+               "--threads", str(self.args.threads), "--quiet", "--no-preview"]
+        wall, cpu = run_timed(cmd, out + ".log")
+        return out, wall, cpu
+
+    def cycles(self, job_path, out, spp, seed):
+        cmd = [self.blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+               os.path.join(HERE, "blender_scene.py"), "--", job_path, out, str(spp), str(seed), str(self.args.threads)]
+        wall, cpu = run_timed(cmd, out + ".log")
+        return out, wall, cpu
+
+
+def image_stats(args, ref, mask, regions, images):
+    cmd = [args.stats, "--ref", ref, "--mask", mask, "--mask-channel", "albedo.R", "--erode", "1"]
+    for name, value in regions:
+        cmd += ["--region", "%s=%r" % (name, value)]
+    r = subprocess.run(cmd + images, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise BenchError("bench_image_stats failed: %s" % r.stderr.strip(), 1)
+    return json.loads(r.stdout)
+
+
+def slope(xs, ys):
+    """Least-squares slope of y against x (CPU seconds per sample, set-up cost removed)."""
+    n = len(xs)
+    if n == 1:
+        return ys[0] / xs[0]
+    mx, my = sum(xs) / n, sum(ys) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
+
+
+def variance_fit(spps, mses, ref_spp):
+    """sigma^2 from MSE_i = sigma^2 (1/n_i + 1/N): geometric mean over the sample counts (a
+    least-squares fit of log MSE with slope -1 in log n), and the free fitted exponent of the
+    reference-corrected RMSE in n (-0.5 for plain Monte Carlo)."""
+    sig = [m / (1.0 / n + 1.0 / ref_spp) for n, m in zip(spps, mses)]
+    s2 = math.exp(sum(math.log(max(s, 1e-30)) for s in sig) / len(sig))
+    expo = float("nan")
+    if len(spps) > 1:
+        corrected = [max(m - s2 / ref_spp, 1e-30) for m in mses]
+        expo = slope([math.log(n) for n in spps], [0.5 * math.log(c) for c in corrected])
+    return s2, sig, expo
+
+
+def measure_variant(variant, args, R):
+    desc = scn.scene_for(variant)
+    vdir = os.path.join(R.work, variant)
+    os.makedirs(vdir, exist_ok=True)
+    cage, floor = scn.write_assets(desc, os.path.join(R.work, "assets"))
+    assets = {"cage": file_hash(cage), "floor": file_hash(floor)}
+    shot = scn.dermis_shot(desc, variant, cage, floor)
+    job = scn.blender_job(desc, variant, cage, floor)
+    shot_path = os.path.join(vdir, "dermis.json")
+    job_path = os.path.join(vdir, "cycles_job.json")
+    json.dump(shot, open(shot_path, "w"), indent=1)
+    json.dump(job, open(job_path, "w"), indent=1)
+
+    refdir = os.path.join(R.work, "refs")
+    os.makedirs(refdir, exist_ok=True)
+    dkey = scn.settings_hash({"renderer": "dermis", "binary": R.dermis_hash if args.dermis_ref_key == "binary" else "",
+                              "shot": shot, "assets": assets, "spp": args.ref_spp, "seed": REF_SEED})
+    ckey = scn.settings_hash({"renderer": "cycles", "version": R.blender_version, "script": R.script_hash, "job": job,
+                              "assets": assets, "spp": args.ref_spp, "seed": REF_SEED, "threads": "any"})
+    dref = os.path.join(refdir, "dermis_%s_%s.0001.exr" % (variant, dkey))
+    cref = os.path.join(refdir, "cycles_%s_%s.exr" % (variant, ckey))
+    if not os.path.exists(dref):
+        print("[%s] Dermis reference, %d spp (cached as %s) ..." % (variant, args.ref_spp, os.path.basename(dref)),
+              flush=True)
+        R.dermis(shot_path, dref.replace("0001", "####"), args.ref_spp, REF_SEED)
+    if not os.path.exists(cref):
+        print("[%s] Cycles reference, %d spp (cached as %s) ..." % (variant, args.ref_spp, os.path.basename(cref)),
+              flush=True)
+        R.cycles(job_path, cref, args.ref_spp, REF_SEED)
+
+    runs = {"dermis": [], "cycles": []}
+    for spp in args.spp:
+        print("[%s] %d spp: Dermis ..." % (variant, spp), end="", flush=True)
+        out, wall, cpu = R.dermis(shot_path, os.path.join(vdir, "dermis_%d.####.exr" % spp), spp, TEST_SEED)
+        runs["dermis"].append({"spp": spp, "path": out, "wall": wall, "cpu": cpu})
+        print(" %.1f CPU s; Cycles ..." % cpu, end="", flush=True)
+        out, wall, cpu = R.cycles(job_path, os.path.join(vdir, "cycles_%d.exr" % spp), spp, TEST_SEED)
+        runs["cycles"].append({"spp": spp, "path": out, "wall": wall, "cpu": cpu})
+        print(" %.1f CPU s" % cpu, flush=True)
+
+    regions = [("object", desc["head"]["albedo"]), ("floor", desc["floor"]["albedo"])]
+    res = {"variant": variant, "ref_spp": args.ref_spp, "refs": {"dermis": dref, "cycles": cref}}
+    st_c = image_stats(args, cref, dref, regions, [r["path"] for r in runs["cycles"]] + [dref])
+    st_d = image_stats(args, dref, dref, regions, [r["path"] for r in runs["dermis"]])
+    res["pixels"] = st_c["regions"]
+    res["mean_diff"] = {}
+    for reg in ("object", "floor"):
+        c = st_c["ref"]["mean"][reg]
+        d = st_c["images"][-1]["mean"][reg]
+        res["mean_diff"][reg] = [d[k] / c[k] - 1 if c[k] > 0 else float("nan") for k in range(3)]
+    for name, st, rr in (("cycles", st_c, runs["cycles"]), ("dermis", st_d, runs["dermis"])):
+        r = {"spp": [x["spp"] for x in rr], "cpu": [x["cpu"] for x in rr], "wall": [x["wall"] for x in rr]}
+        r["cpu_per_sample"] = slope(r["spp"], r["cpu"])
+        # In-process render time (wall, Cycles' header or Dermis's) x threads, at the largest spp.
+        attrs = st["images"][len(rr) - 1]["attrs"]
+        t = attrs.get("cycles.ViewLayer.render_time") or attrs.get("dermis:renderSeconds")
+        r["render_cpu_per_sample"] = (parse_duration(t) if t else float("nan")) * args.threads / rr[-1]["spp"]
+        for reg in ("object", "frame"):
+            mses = [sum(st["images"][i]["mse"][reg]) / 3 for i in range(len(rr))]
+            s2, per, expo = variance_fit(r["spp"], mses, args.ref_spp)
+            r[reg] = {"rmse": [math.sqrt(m) for m in mses], "sigma2": s2, "sigma2_per_spp": per, "exponent": expo}
+        res[name] = r
+    c, d = res["cycles"], res["dermis"]
+    res["ratio"] = {}
+    for reg in ("object", "frame"):
+        res["ratio"][reg] = {
+            "variance": d[reg]["sigma2"] / c[reg]["sigma2"],
+            "time_to_equal_rmse": (d["cpu_per_sample"] * d[reg]["sigma2"]) / (c["cpu_per_sample"] * c[reg]["sigma2"]),
+        }
+    return res
+
+
+def report(res, threads):
+    c, d = res["cycles"], res["dermis"]
+    w = 38
+    print()
+    print("== %s: Dermis vs Cycles, %d threads, references %d spp; object %d px, floor %d px, frame %d px" %
+          (res["variant"], threads, res["ref_spp"], res["pixels"]["object"], res["pixels"]["floor"],
+           res["pixels"]["frame"]))
+    print("%-*s %12s %12s %14s" % (w, "", "Cycles", "Dermis", "Dermis/Cycles"))
+
+    def row(label, a, b, fmt="%12.4g", ratio=True):
+        print("%-*s %s %s %s" % (w, label, fmt % a, fmt % b, ("%14.3f" % (b / a)) if ratio and a else ""))
+
+    row("CPU s per sample (slope over spp)", c["cpu_per_sample"], d["cpu_per_sample"])
+    row("  in-process render time x threads", c["render_cpu_per_sample"], d["render_cpu_per_sample"])
+    for i, n in enumerate(c["spp"]):
+        row("RMSE object at %d spp" % n, c["object"]["rmse"][i], d["object"]["rmse"][i])
+    for i, n in enumerate(c["spp"]):
+        row("RMSE frame at %d spp" % n, c["frame"]["rmse"][i], d["frame"]["rmse"][i])
+    row("per-sample variance, object", c["object"]["sigma2"], d["object"]["sigma2"])
+    row("per-sample variance, frame", c["frame"]["sigma2"], d["frame"]["sigma2"])
+    row("fitted RMSE exponent in spp, object", c["object"]["exponent"], d["object"]["exponent"], "%12.3f", False)
+    print("%-*s %12s %12.3f" % (w, "CPU time to equal RMSE, object", "1", res["ratio"]["object"]["time_to_equal_rmse"]))
+    print("%-*s %12s %12.3f" % (w, "CPU time to equal RMSE, frame", "1", res["ratio"]["frame"]["time_to_equal_rmse"]))
+    for reg in ("object", "floor"):
+        m = res["mean_diff"][reg]
+        print("%-*s %12s   R %+.2f %%, G %+.2f %%, B %+.2f %%" % (w, "mean on the %s vs Cycles ref" % reg, "-",
+                                                                   100 * m[0], 100 * m[1], 100 * m[2]))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="fewer samples: --spp 8,32 --ref-spp 512")
+    ap.add_argument("--variants", default="static,motion", help="comma-separated subset of static,motion")
+    ap.add_argument("--spp", default=None, help="comma-separated sample counts (default 16,64,256)")
+    ap.add_argument("--ref-spp", type=int, default=None, help="reference sample count (default 2048)")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--dermis", default=os.path.join(ROOT, "build", "bin", "dermis"))
+    ap.add_argument("--stats", default=os.path.join(ROOT, "build", "bin", "bench_image_stats"))
+    ap.add_argument("--blender", default="blender")
+    ap.add_argument("--no-install", action="store_true", help="never apt-get install blender")
+    ap.add_argument("--work", default=os.path.join(ROOT, "out", "cycles-bench"))
+    ap.add_argument("--dermis-ref-key", choices=("binary", "scene"), default="binary",
+                    help="re-render the Dermis reference when the binary changes (default) or only when the scene does")
+    ap.add_argument("--json", default=None, help="also write the figures as JSON here")
+    args = ap.parse_args()
+    try:
+        args.spp = [int(s) for s in (args.spp or ("8,32" if args.quick else "16,64,256")).split(",")]
+        if args.ref_spp is None:
+            args.ref_spp = 512 if args.quick else 2048
+        if any(s < 1 for s in args.spp) or args.ref_spp <= max(args.spp):
+            raise BenchError("--spp values must be >= 1 and below --ref-spp (%d)" % args.ref_spp, 2)
+        variants = [v for v in args.variants.split(",") if v]
+        for v in variants:
+            if v not in scn.VARIANTS:
+                raise BenchError("--variants: unknown variant \"%s\" (have %s)" % (v, ", ".join(scn.VARIANTS)), 2)
+        steps = scn.SCENE["motion"]["steps"]
+        if steps < 3 or (steps - 1) & (steps - 2):
+            raise BenchError("scene.SCENE motion steps must be 2^k + 1 (Cycles' motion_steps), got %d" % steps, 2)
+        for exe, what in ((args.dermis, "--dermis"), (args.stats, "--stats")):
+            if not os.access(exe, os.X_OK):
+                raise BenchError("%s: %s is not built; build first: cmake --build build -j2" % (what, exe), 2)
+        if args.threads < 1:
+            raise BenchError("--threads must be >= 1", 2)
+        R = Renderers(args, os.path.abspath(args.work))
+        print("%s; Dermis %s; %d threads; spp %s; references %d spp; work folder %s" %
+              (R.blender_version, R.dermis_hash, args.threads, ",".join(map(str, args.spp)), args.ref_spp, R.work))
+        results = [measure_variant(v, args, R) for v in variants]
+        for res in results:
+            report(res, args.threads)
+        if args.json:
+            with open(args.json + ".tmp", "w") as f:
+                json.dump(results, f, indent=1)
+            os.replace(args.json + ".tmp", args.json)
+        return 0
+    except BenchError as e:
+        print("bench/cycles/run.py: %s" % e, file=sys.stderr)
+        return e.code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
