@@ -7,3 +7,9 @@ add_executable(bench_motion motion_bench.cpp)
 target_link_libraries(bench_motion PRIVATE dermis_render dermis_scene dermis_io)
 add_executable(bench_bssrdf bssrdf_bench.cpp)
 target_link_libraries(bench_bssrdf PRIVATE dermis_render embree)
+# Cycles comparison (bench/cycles/run.py): image statistics of the renders.
+add_executable(bench_image_stats cycles/image_stats.cpp)
+target_link_libraries(bench_image_stats PRIVATE OpenImageIO::OpenImageIO)
+# Variance decomposition of the subsurface estimator on a shot (e.g. bench/cycles' head).
+add_executable(bench_sss_variance sss_variance.cpp)
+target_link_libraries(bench_sss_variance PRIVATE dermis_render dermis_scene dermis_io TBB::tbb)

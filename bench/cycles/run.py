@@ -149,15 +149,9 @@ def variance_fit(spps, mses, ref_spp):
 def measure_variant(variant, args, R):
     desc = scn.scene_for(variant)
     vdir = os.path.join(R.work, variant)
-    os.makedirs(vdir, exist_ok=True)
-    cage, floor = scn.write_assets(desc, os.path.join(R.work, "assets"))
-    assets = {"cage": file_hash(cage), "floor": file_hash(floor)}
-    shot = scn.dermis_shot(desc, variant, cage, floor)
-    job = scn.blender_job(desc, variant, cage, floor)
-    shot_path = os.path.join(vdir, "dermis.json")
-    job_path = os.path.join(vdir, "cycles_job.json")
-    json.dump(shot, open(shot_path, "w"), indent=1)
-    json.dump(job, open(job_path, "w"), indent=1)
+    shot_path, job_path = scn.write_inputs(R.work, variant)
+    shot, job = json.load(open(shot_path)), json.load(open(job_path))
+    assets = {"cage": file_hash(shot["objects"][0]["mesh"]), "floor": file_hash(shot["objects"][1]["mesh"])}
 
     refdir = os.path.join(R.work, "refs")
     os.makedirs(refdir, exist_ok=True)

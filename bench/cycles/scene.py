@@ -324,3 +324,28 @@ def scene_for(variant, desc=None):
     d = copy.deepcopy(desc or SCENE)
     d["variant"] = variant
     return d
+
+
+def write_inputs(folder, variant, desc=None):
+    """Writes the assets, the Dermis shot and the Blender job of one variant under `folder`;
+    returns the shot's and the job's paths."""
+    d = scene_for(variant, desc)
+    cage, floor = write_assets(d, os.path.join(folder, "assets"))
+    vdir = os.path.join(folder, variant)
+    os.makedirs(vdir, exist_ok=True)
+    shot, job = os.path.join(vdir, "dermis.json"), os.path.join(vdir, "cycles_job.json")
+    for path, obj in ((shot, dermis_shot(d, variant, cage, floor)), (job, blender_job(d, variant, cage, floor))):
+        with open(path + ".tmp", "w") as f:
+            json.dump(obj, f, indent=1)
+        os.replace(path + ".tmp", path)
+    return shot, job
+
+
+if __name__ == "__main__":
+    import argparse
+
+    ap = argparse.ArgumentParser(description="Write the comparison scene's inputs without rendering.")
+    ap.add_argument("--write", required=True, metavar="DIR", help="folder for assets/, static/ and motion/")
+    a = ap.parse_args()
+    for v in VARIANTS:
+        print("%s: %s, %s" % ((v,) + write_inputs(a.write, v)))
