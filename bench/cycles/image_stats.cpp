@@ -51,7 +51,8 @@ Loaded load(const std::string& path) {
     fail(path + ": cannot read pixels: " + in->geterror());
   for (const auto& p : spec.extra_attribs) {
     std::string name = p.name().string();
-    if (name.rfind("cycles.", 0) == 0 || name.rfind("dermis:", 0) == 0) img.attrs[name] = spec.metadata_val(p, false);
+    if (name.rfind("cycles.", 0) != 0 && name.rfind("dermis:", 0) != 0) continue;
+    img.attrs[name] = p.type() == OIIO::TypeString ? p.get_string() : spec.metadata_val(p, false);
   }
   return img;
 }

@@ -4,8 +4,8 @@
 Builds both renderers' scenes from scene.SCENE, renders each at several sample counts and
 once at a high sample count as its own reference (cached by a hash of the settings), and
 prints per renderer: CPU seconds per sample, RMSE against its own reference on the object
-and over the frame, the per-sample variance those imply (fit RMSE^2 = sigma^2 (1/n + 1/N_ref)),
-the CPU time to equal RMSE as a ratio Dermis / Cycles, and the difference of the two
+and over the frame, the per-sample variance those imply (the reference's own noise removed), the CPU time to
+equal RMSE as a ratio Dermis / Cycles, and the difference of the two
 references' means on the object and on the floor.
 
     bench/cycles/run.py [--quick] [--variants static,motion] [--spp 16,64,256] [--ref-spp 2048]
@@ -133,17 +133,43 @@ def slope(xs, ys):
     return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
 
 
-def variance_fit(spps, mses, ref_spp):
-    """sigma^2 from MSE_i = sigma^2 (1/n_i + 1/N): geometric mean over the sample counts (a
-    least-squares fit of log MSE with slope -1 in log n), and the free fitted exponent of the
-    reference-corrected RMSE in n (-0.5 for plain Monte Carlo)."""
-    sig = [m / (1.0 / n + 1.0 / ref_spp) for n, m in zip(spps, mses)]
-    s2 = math.exp(sum(math.log(max(s, 1e-30)) for s in sig) / len(sig))
-    expo = float("nan")
-    if len(spps) > 1:
-        corrected = [max(m - s2 / ref_spp, 1e-30) for m in mses]
-        expo = slope([math.log(n) for n in spps], [0.5 * math.log(c) for c in corrected])
-    return s2, sig, expo
+def noise_fit(spps, mses, ref_spp):
+    """The noise of the renders against their own reference, with the reference's own noise
+    removed. MSE(n) = E(n) + E(N_ref), E(n) the error of an n-sample render; E follows a power
+    law A n^(2b) (b = -0.5 for plain Monte Carlo; quasi-Monte Carlo can do better on smooth
+    integrands, so b is fitted rather than assumed). Fitted by least squares in log-log over
+    the sample counts, iterating the reference correction E(N_ref) = A N_ref^(2b).
+    Returns (corrected MSE per spp, b, A)."""
+    corr = list(mses)
+    b, A = -0.5, mses[-1] * spps[-1]
+    for _ in range(8):
+        if len(spps) > 1:
+            xs = [math.log(n) for n in spps]
+            ys = [0.5 * math.log(max(c, 1e-30)) for c in corr]
+            b = slope(xs, ys)
+            A = math.exp(2 * (sum(ys) / len(ys) - b * sum(xs) / len(xs)))
+        else:
+            A = corr[-1] / spps[-1] ** (2 * b)
+        ref = A * ref_spp ** (2 * b)
+        corr = [max(m - ref, 1e-30) for m in mses]
+    return corr, b, A
+
+
+def spp_for_rmse(spps, rmses, target):
+    """Sample count at which the RMSE reaches `target`, interpolated log-log between the
+    measured counts (extrapolated along the nearest segment's slope outside them)."""
+    pts = sorted(zip(spps, rmses))
+    if len(pts) == 1:
+        n, r = pts[0]
+        return n * (r / target) ** 2  # plain Monte Carlo
+    for i in range(len(pts) - 1):
+        (n0, r0), (n1, r1) = pts[i], pts[i + 1]
+        if r1 <= target or i == len(pts) - 2:
+            k = math.log(r1 / r0) / math.log(n1 / n0)
+            if k >= 0:
+                return float("inf")
+            return n0 * math.exp(math.log(target / r0) / k)
+    return float("nan")
 
 
 def measure_variant(variant, args, R):
@@ -199,15 +225,22 @@ def measure_variant(variant, args, R):
         r["render_cpu_per_sample"] = (parse_duration(t) if t else float("nan")) * args.threads / rr[-1]["spp"]
         for reg in ("object", "frame"):
             mses = [sum(st["images"][i]["mse"][reg]) / 3 for i in range(len(rr))]
-            s2, per, expo = variance_fit(r["spp"], mses, args.ref_spp)
-            r[reg] = {"rmse": [math.sqrt(m) for m in mses], "sigma2": s2, "sigma2_per_spp": per, "exponent": expo}
+            corr, expo, _ = noise_fit(r["spp"], mses, args.ref_spp)
+            r[reg] = {"rmse": [math.sqrt(m) for m in mses], "rmse_corrected": [math.sqrt(c) for c in corr],
+                      "sigma2": [c * n for c, n in zip(corr, r["spp"])], "exponent": expo}
         res[name] = r
     c, d = res["cycles"], res["dermis"]
     res["ratio"] = {}
     for reg in ("object", "frame"):
+        # Equal RMSE at the RMSE Cycles reaches at the largest spp: how many samples Dermis needs.
+        target = c[reg]["rmse_corrected"][-1]
+        n_d = spp_for_rmse(d["spp"], d[reg]["rmse_corrected"], target)
         res["ratio"][reg] = {
-            "variance": d[reg]["sigma2"] / c[reg]["sigma2"],
-            "time_to_equal_rmse": (d["cpu_per_sample"] * d[reg]["sigma2"]) / (c["cpu_per_sample"] * c[reg]["sigma2"]),
+            "variance": d[reg]["sigma2"][-1] / c[reg]["sigma2"][-1],
+            "dermis_spp_at_cycles_rmse": n_d,
+            "time_to_equal_rmse": d["cpu_per_sample"] * n_d / (c["cpu_per_sample"] * c["spp"][-1]),
+            "time_to_equal_rmse_mc": (d["cpu_per_sample"] * d[reg]["sigma2"][-1]) /
+                                     (c["cpu_per_sample"] * c[reg]["sigma2"][-1]),
         }
     return res
 
@@ -226,15 +259,19 @@ def report(res, threads):
 
     row("CPU s per sample (slope over spp)", c["cpu_per_sample"], d["cpu_per_sample"])
     row("  in-process render time x threads", c["render_cpu_per_sample"], d["render_cpu_per_sample"])
-    for i, n in enumerate(c["spp"]):
-        row("RMSE object at %d spp" % n, c["object"]["rmse"][i], d["object"]["rmse"][i])
-    for i, n in enumerate(c["spp"]):
-        row("RMSE frame at %d spp" % n, c["frame"]["rmse"][i], d["frame"]["rmse"][i])
-    row("per-sample variance, object", c["object"]["sigma2"], d["object"]["sigma2"])
-    row("per-sample variance, frame", c["frame"]["sigma2"], d["frame"]["sigma2"])
-    row("fitted RMSE exponent in spp, object", c["object"]["exponent"], d["object"]["exponent"], "%12.3f", False)
-    print("%-*s %12s %12.3f" % (w, "CPU time to equal RMSE, object", "1", res["ratio"]["object"]["time_to_equal_rmse"]))
-    print("%-*s %12s %12.3f" % (w, "CPU time to equal RMSE, frame", "1", res["ratio"]["frame"]["time_to_equal_rmse"]))
+    for reg in ("object", "frame"):
+        for i, n in enumerate(c["spp"]):
+            row("RMSE %s at %d spp" % (reg, n), c[reg]["rmse"][i], d[reg]["rmse"][i])
+    n = c["spp"][-1]
+    for reg in ("object", "frame"):
+        row("per-sample variance at %d spp, %s" % (n, reg), c[reg]["sigma2"][-1], d[reg]["sigma2"][-1])
+    for reg in ("object", "frame"):
+        row("fitted RMSE exponent in spp, %s" % reg, c[reg]["exponent"], d[reg]["exponent"], "%12.3f", False)
+    for reg in ("object", "frame"):
+        q = res["ratio"][reg]
+        print("%-*s %12s %12.3f   (Dermis needs %.0f spp for Cycles' %d-spp RMSE; as plain MC: %.3f)" %
+              (w, "CPU time to equal RMSE, " + reg, "1", q["time_to_equal_rmse"], q["dermis_spp_at_cycles_rmse"], n,
+               q["time_to_equal_rmse_mc"]))
     for reg in ("object", "floor"):
         m = res["mean_diff"][reg]
         print("%-*s %12s   R %+.2f %%, G %+.2f %%, B %+.2f %%" % (w, "mean on the %s vs Cycles ref" % reg, "-",
