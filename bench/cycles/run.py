@@ -172,11 +172,43 @@ def spp_for_rmse(spps, rmses, target):
     return float("nan")
 
 
+def parse_setting(text):
+    """--dermis-set /json/pointer=JSON -> (pointer, value)."""
+    if "=" not in text or not text.startswith("/"):
+        raise BenchError("--dermis-set: expected /json/pointer=JSON_VALUE, got \"%s\"" % text, 2)
+    pointer, raw = text.split("=", 1)
+    try:
+        value = json.loads(raw)
+    except ValueError:
+        value = raw  # a bare word is a string: probe_axes=split
+    return pointer, value
+
+
+def set_pointer(doc, pointer, value):
+    """Sets the JSON pointer (RFC 6901) in doc, creating objects along the way."""
+    parts = [p.replace("~1", "/").replace("~0", "~") for p in pointer.split("/")[1:]]
+    node = doc
+    for k in parts[:-1]:
+        if isinstance(node, list):
+            node = node[int(k)]
+        else:
+            node = node.setdefault(k, {})
+    if isinstance(node, list):
+        node[int(parts[-1])] = value
+    else:
+        node[parts[-1]] = value
+
+
 def measure_variant(variant, args, R):
     desc = scn.scene_for(variant)
     vdir = os.path.join(R.work, variant)
     shot_path, job_path = scn.write_inputs(R.work, variant)
     shot, job = json.load(open(shot_path)), json.load(open(job_path))
+    if args.dermis_set:
+        for pointer, value in args.dermis_set:
+            set_pointer(shot, pointer, value)
+        with open(shot_path, "w") as f:
+            json.dump(shot, f, indent=1)
     assets = {"cage": file_hash(shot["objects"][0]["mesh"]), "floor": file_hash(shot["objects"][1]["mesh"])}
 
     refdir = os.path.join(R.work, "refs")
@@ -292,6 +324,8 @@ def main():
     ap.add_argument("--work", default=os.path.join(ROOT, "out", "cycles-bench"))
     ap.add_argument("--dermis-ref-key", choices=("binary", "scene"), default="binary",
                     help="re-render the Dermis reference when the binary changes (default) or only when the scene does")
+    ap.add_argument("--dermis-set", action="append", default=[], metavar="/POINTER=VALUE",
+                    help="change the Dermis shot, e.g. /materials/head/probe_axes=split (repeatable)")
     ap.add_argument("--json", default=None, help="also write the figures as JSON here")
     args = ap.parse_args()
     try:
@@ -300,6 +334,7 @@ def main():
             args.ref_spp = 512 if args.quick else 2048
         if any(s < 1 for s in args.spp) or args.ref_spp <= max(args.spp):
             raise BenchError("--spp values must be >= 1 and below --ref-spp (%d)" % args.ref_spp, 2)
+        args.dermis_set = [parse_setting(t) for t in args.dermis_set]
         variants = [v for v in args.variants.split(",") if v]
         for v in variants:
             if v not in scn.VARIANTS:
