@@ -350,13 +350,23 @@ def main():
         R = Renderers(args, os.path.abspath(args.work))
         print("%s; Dermis %s; %d threads; spp %s; references %d spp; work folder %s" %
               (R.blender_version, R.dermis_hash, args.threads, ",".join(map(str, args.spp)), args.ref_spp, R.work))
-        results = [measure_variant(v, args, R) for v in variants]
-        for res in results:
-            report(res, args.threads)
+        results, failed = [], []
+        for v in variants:
+            try:
+                results.append(measure_variant(v, args, R))
+                report(results[-1], args.threads)
+            except BenchError as e:
+                if e.code != 1:
+                    raise
+                print("[%s] %s" % (v, e), file=sys.stderr)
+                failed.append(v)
         if args.json:
             with open(args.json + ".tmp", "w") as f:
                 json.dump(results, f, indent=1)
             os.replace(args.json + ".tmp", args.json)
+        if failed:
+            print("bench/cycles/run.py: failed: %s" % ", ".join(failed), file=sys.stderr)
+            return 1
         return 0
     except BenchError as e:
         print("bench/cycles/run.py: %s" % e, file=sys.stderr)
