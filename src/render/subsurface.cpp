@@ -187,12 +187,16 @@ Scatter scatter_subsurface(const RenderScene& s, const SubsurfaceMaterial& m, co
   sampler.set_dimension(dim + 1);
   Vec2 u_light0 = sampler.next_2d();
   Vec2 u_exit = sampler.next_2d();
+  // The first shaded hit picks its light with a low-discrepancy number too (the free pair of
+  // the bounce), so that the light choice is stratified across the pixel's samples.
+  sampler.set_dimension(dim + 5);
+  float u_pick0 = sampler.next_2d().x;
   ExitLobe exit{m.boundary};
   for (size_t i = first; i < last; ++i) {
     const SurfacePoint& xi = hits[i].sp;
     Frame fi = Frame::from_normal_tangent(xi.ns, xi.dpdu);
     Vec2 u_light = i == first ? u_light0 : sampler.extra_2d(dim + 1, uint32_t(i));
-    float u_pick = sampler.extra_2d(dim + 2, uint32_t(i)).x;
+    float u_pick = i == first ? u_pick0 : sampler.extra_2d(dim + 2, uint32_t(i)).x;
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
     Rgb d = sample_direct(s, xi, fi, exit, {0, 0, 1}, time, u_pick, u_light, rays);
     out.direct += d * hits[i].weight * one_scale * entry;
