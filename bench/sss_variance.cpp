@@ -682,11 +682,10 @@ int run(const Options& o) {
     }
     std::printf(" %9.1f%%\n", 100 * s / t);
   };
-  D3 rest{}, dir_rest{}, foot{};
+  D3 rest{}, dir_rest{};
   for (int c = 0; c < 3; ++c) {
     rest[c] = probe.v[c] - channel.v[c] - axis.v[c];
     dir_rest[c] = dir.v[c] - pick.v[c];
-    foot[c] = jit.v[c] - real_var.v[c];
   }
   share("probe: channel choice", channel.v);
   share("probe: axis choice", axis.v);
@@ -695,8 +694,10 @@ int run(const Options& o) {
   share("exit direct: light sample, visibility, MIS", dir_rest);
   share("exit indirect (continuation path)", ind.v);
   share("choice of the continued hit", cho.v);
-  std::printf("  %-44s", "(pixel footprint, on top: jittered - fixed)");
-  for (int c = 0; c < 3; ++c) std::printf(" %10.1f%%", 100 * foot[c] / model[c]);
+  // Not a term of the decomposition: the fixed ray's point against the pixel's (and the
+  // shutter's) spread of points, which also differ in their own variance.
+  std::printf("  %-44s", "(as rendered, jittered / fixed-ray variance)");
+  for (int c = 0; c < 3; ++c) std::printf(" %11.3f", jit.v[c] / real_var.v[c]);
   std::printf("\n");
 
   double hpp = 0, empty = 0;

@@ -204,6 +204,7 @@ def measure_variant(variant, args, R):
     vdir = os.path.join(R.work, variant)
     shot_path, job_path = scn.write_inputs(R.work, variant)
     shot, job = json.load(open(shot_path)), json.load(open(job_path))
+    base_shot = json.loads(json.dumps(shot))
     if args.dermis_set:
         for pointer, value in args.dermis_set:
             set_pointer(shot, pointer, value)
@@ -213,8 +214,14 @@ def measure_variant(variant, args, R):
 
     refdir = os.path.join(R.work, "refs")
     os.makedirs(refdir, exist_ok=True)
-    dkey = scn.settings_hash({"renderer": "dermis", "binary": R.dermis_hash if args.dermis_ref_key == "binary" else "",
-                              "shot": shot, "assets": assets, "spp": args.ref_spp, "seed": REF_SEED})
+    # "scene": one reference per base scene, shared by builds and --dermis-set options that do not
+    # change the estimator's mean (faster iterations; wrong for a change that does).
+    if args.dermis_ref_key == "binary":
+        dkey = scn.settings_hash({"renderer": "dermis", "binary": R.dermis_hash, "shot": shot, "assets": assets,
+                                  "spp": args.ref_spp, "seed": REF_SEED})
+    else:
+        dkey = scn.settings_hash({"renderer": "dermis", "binary": "", "shot": base_shot, "assets": assets,
+                                  "spp": args.ref_spp, "seed": REF_SEED})
     ckey = scn.settings_hash({"renderer": "cycles", "version": R.blender_version, "script": R.script_hash, "job": job,
                               "assets": assets, "spp": args.ref_spp, "seed": REF_SEED, "threads": "any"})
     dref = os.path.join(refdir, "dermis_%s_%s.0001.exr" % (variant, dkey))
@@ -234,9 +241,21 @@ def measure_variant(variant, args, R):
         out, wall, cpu = R.dermis(shot_path, os.path.join(vdir, "dermis_%d.####.exr" % spp), spp, TEST_SEED)
         runs["dermis"].append({"spp": spp, "path": out, "wall": wall, "cpu": cpu})
         print(" %.1f CPU s; Cycles ..." % cpu, end="", flush=True)
-        out, wall, cpu = R.cycles(job_path, os.path.join(vdir, "cycles_%d.exr" % spp), spp, TEST_SEED)
+        tkey = scn.settings_hash({"renderer": "cycles", "version": R.blender_version, "script": R.script_hash,
+                                  "job": job, "assets": assets, "spp": spp, "seed": TEST_SEED})
+        cached = os.path.join(refdir, "cycles_%s_test_%s.exr" % (variant, tkey))
+        if args.reuse_cycles and os.path.exists(cached + ".json"):
+            t = json.load(open(cached + ".json"))
+            out, wall, cpu = cached, t["wall"], t["cpu"]
+            print(" %.1f CPU s (cached)" % cpu, flush=True)
+        else:
+            out, wall, cpu = R.cycles(job_path, os.path.join(vdir, "cycles_%d.exr" % spp), spp, TEST_SEED)
+            shutil.copyfile(out, cached + ".tmp")
+            os.replace(cached + ".tmp", cached)
+            with open(cached + ".json", "w") as f:
+                json.dump({"wall": wall, "cpu": cpu}, f)
+            print(" %.1f CPU s" % cpu, flush=True)
         runs["cycles"].append({"spp": spp, "path": out, "wall": wall, "cpu": cpu})
-        print(" %.1f CPU s" % cpu, flush=True)
 
     regions = [("object", desc["head"]["albedo"]), ("floor", desc["floor"]["albedo"])]
     res = {"variant": variant, "ref_spp": args.ref_spp, "refs": {"dermis": dref, "cycles": cref}}
@@ -323,7 +342,11 @@ def main():
     ap.add_argument("--no-install", action="store_true", help="never apt-get install blender")
     ap.add_argument("--work", default=os.path.join(ROOT, "out", "cycles-bench"))
     ap.add_argument("--dermis-ref-key", choices=("binary", "scene"), default="binary",
-                    help="re-render the Dermis reference when the binary changes (default) or only when the scene does")
+                    help="re-render the Dermis reference when the binary or the shot changes (default), or share one "
+                         "per base scene across builds and --dermis-set options (only for changes that keep the mean)")
+    ap.add_argument("--reuse-cycles", action="store_true",
+                    help="reuse Cycles' test renders and CPU times of an earlier run with the same settings (Cycles "
+                         "does not change between Dermis builds; its timings then come from that run)")
     ap.add_argument("--dermis-set", action="append", default=[], metavar="/POINTER=VALUE",
                     help="change the Dermis shot, e.g. /materials/head/probe_axes=split (repeatable)")
     ap.add_argument("--json", default=None, help="also write the figures as JSON here")
