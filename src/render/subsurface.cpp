@@ -51,6 +51,9 @@ SubsurfaceMaterial SubsurfaceMaterial::from_desc(const MaterialDesc& d, uint32_t
 
 namespace {
 
+/// Up to this many lights, every exit hit samples each light once instead of choosing one.
+constexpr int kExitAllLights = 4;
+
 /// The exit lobe B(cos theta_i) / pi, sampled by cosine.
 struct ExitLobe {
   const SubsurfaceBoundary& b;
@@ -198,7 +201,17 @@ Scatter scatter_subsurface(const RenderScene& s, const SubsurfaceMaterial& m, co
     Vec2 u_light = i == first ? u_light0 : sampler.extra_2d(dim + 1, uint32_t(i));
     float u_pick = i == first ? u_pick0 : sampler.extra_2d(dim + 2, uint32_t(i)).x;
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
-    Rgb d = sample_direct(s, xi, fi, exit, {0, 0, 1}, time, u_pick, u_light, rays);
+    Rgb d;
+    const int nl = int(s.lights.size());
+    if (nl > 1 && nl <= kExitAllLights) {
+      // Few lights: one sample of each (same numbers), so that no light-choice variance is left.
+      // sample_direct picks light floor(u_pick n) and divides by its probability 1/n.
+      for (int l = 0; l < nl; ++l)
+        d += sample_direct(s, xi, fi, exit, {0, 0, 1}, time, (float(l) + 0.5f) / float(nl), u_light, rays);
+      d *= 1.0f / float(nl);
+    } else {
+      d = sample_direct(s, xi, fi, exit, {0, 0, 1}, time, u_pick, u_light, rays);
+    }
     out.direct += d * hits[i].weight * one_scale * entry;
   }
   // Continue from one shaded hit chosen in proportion to its weight (no path splitting).
