@@ -206,8 +206,11 @@ def measure_variant(variant, args, R):
     shot, job = json.load(open(shot_path)), json.load(open(job_path))
     base_shot = json.loads(json.dumps(shot))
     if args.dermis_set:
+        # The changed shot goes to its own file: dermis.json stays the base scene (the input of
+        # bench_sss_variance).
         for pointer, value in args.dermis_set:
             set_pointer(shot, pointer, value)
+        shot_path = os.path.join(vdir, "dermis_set.json")
         with open(shot_path, "w") as f:
             json.dump(shot, f, indent=1)
     assets = {"cage": file_hash(shot["objects"][0]["mesh"]), "floor": file_hash(shot["objects"][1]["mesh"])}
