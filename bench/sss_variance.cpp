@@ -3,7 +3,7 @@
 // them) at camera hits on the subsurface objects of a shot, e.g. bench/cycles' head:
 //
 //   bench_sss_variance SHOT.json [--pixels N] [--outer K] [--inner M] [--real N] [--threads N]
-//                                [--seed S] [--frame F]
+//                                [--seed S] [--frame F] [--quick] [--convergence]
 //
 // One camera sample's first-bounce subsurface estimate at a fixed shading point xo is
 //   F = e * ( sum_i a_i D_i + (a_J / p_J) I_J )
@@ -70,7 +70,8 @@ struct Options {
   int threads = 0;
   uint64_t seed = 1;
   int frame = 1;
-  int light_strata = 8;  // strata of the light-pick number for the light-choice split
+  int light_strata = 8;      // strata of the light-pick number for the light-choice split
+  bool convergence = false;  // also measure the integrator's variance of n-sample means
 };
 
 /// Running mean and central moments (Welford), for a mean, a variance and the variance's
@@ -529,6 +530,41 @@ void print_distribution(const char* label, std::array<std::vector<float>, 3>& w)
   std::printf("\n");
 }
 
+/// The integrator's variance of the n-sample mean at a fixed shading point, times n, over
+/// independent scramblings (replicates): flat in n for plain Monte Carlo, falling where the
+/// low-discrepancy sampler stratifies the estimate. Returns per n the sum over the points.
+std::vector<D3> convergence(const RenderScene& s, const Options& o, const std::vector<std::pair<int, int>>& pix,
+                            const std::vector<int>& ns, int replicates) {
+  std::vector<std::vector<D3>> per(pix.size(), std::vector<D3>(ns.size()));
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, pix.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t p = r.begin(); p != r.end(); ++p) {
+      auto [px, py] = pix[p];
+      Ray cam;
+      ShadingPoint x;
+      if (!shading_point(s, px, py, cam, x)) continue;
+      for (size_t k = 0; k < ns.size(); ++k) {
+        std::array<Moments, 3> m;
+        for (int rep = 0; rep < replicates; ++rep) {
+          PixelKeys keys(hash_values(o.seed, uint32_t(px), uint32_t(py), uint32_t(rep), 0xc0417u), px, py);
+          Rgb sum;
+          for (int i = 0; i < ns[k]; ++i) {
+            Sampler sm(keys, uint32_t(i));
+            PathResult pr = trace_path(s, cam, sm);
+            if (pr.L.is_finite()) sum += pr.L;
+          }
+          for (int c = 0; c < 3; ++c) m[c].add(sum[c] / float(ns[k]));
+        }
+        for (int c = 0; c < 3; ++c) per[p][k][c] = m[c].var() * ns[k];
+      }
+    }
+  });
+  std::vector<D3> out(ns.size());
+  for (const auto& v : per)
+    for (size_t k = 0; k < ns.size(); ++k)
+      for (int c = 0; c < 3; ++c) out[k][c] += v[k][c];
+  return out;
+}
+
 int run(const Options& o) {
   Shot shot = load_shot(o.shot);
   auto loader = [](const std::string& p) { return read_image(p); };
@@ -718,6 +754,29 @@ int run(const Options& o) {
   print_distribution("sample value F (integrator)", rw);
   print_distribution("probe weight sum_i a_i", pw);
   print_distribution("continuation weight a_J / p_J", cw);
+
+  if (o.convergence) {
+    // A subset of the points: sum over n of n x replicates paths each.
+    std::vector<std::pair<int, int>> sub;
+    for (size_t i = 0; i < pix.size(); i += std::max<size_t>(1, pix.size() / 32)) sub.push_back(pix[i]);
+    const std::vector<int> ns{1, 4, 16, 64, 256};
+    const int reps = 48;
+    std::vector<D3> cv = convergence(*scene, o, sub, ns, reps);
+    std::printf(
+        "\n  integrator: n x variance of the n-sample mean at a fixed point, relative to n = 1 (%zu points, %d "
+        "scramblings each; 1 = plain Monte Carlo)\n",
+        sub.size(), reps);
+    for (size_t k = 0; k < ns.size(); ++k) {
+      std::printf("  n = %-4d", ns[k]);
+      double a = 0, b = 0;
+      for (int c = 0; c < 3; ++c) {
+        std::printf("  %c %6.3f", "RGB"[c], cv[k][c] / cv[0][c]);
+        a += cv[k][c];
+        b += cv[0][c];
+      }
+      std::printf("  all %6.3f\n", a / b);
+    }
+  }
   return 0;
 }
 
@@ -751,6 +810,8 @@ int main(int argc, char** argv) {
         o.seed = uint64_t(num("--seed"));
       else if (a == "--frame")
         o.frame = num("--frame");
+      else if (a == "--convergence")
+        o.convergence = true;
       else if (a == "--quick") {
         o.pixels = 32;
         o.outer = 192;
@@ -764,7 +825,7 @@ int main(int argc, char** argv) {
     if (o.shot.empty())
       throw std::runtime_error(
           "usage: bench_sss_variance SHOT.json [--pixels N] [--outer K] [--inner M] [--real N] [--threads N] "
-          "[--seed S] [--frame F] [--quick]");
+          "[--seed S] [--frame F] [--quick] [--convergence]");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_sss_variance: %s\n", e.what());
     return 2;
