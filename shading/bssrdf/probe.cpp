@@ -87,19 +87,20 @@ std::optional<ProbeSegment> sample_probe(Vec3 xo, const Frame& frame, const RgbP
   if (profile.active_count() == 0) return std::nullopt;
   double u = std::clamp(double(u1), 0.0, double(kOneMinusEpsilon));
 
-  // Axis: u 1/4, v 1/4, n 1/2 (or n alone); u is then rescaled into [0,1).
+  // Axis: u p_t, v p_t, n p_n (or n alone); u is then rescaled into [0,1).
+  const double pt = kTangentAxisProbability;
   int axis = 2;
   if (o.axes == ProbeAxes::normal) {
     axis = 2;
-  } else if (u < 0.25) {
+  } else if (u < pt) {
     axis = 0;
-    u = rescale(u, 0.0, 0.25);
-  } else if (u < 0.5) {
+    u = rescale(u, 0.0, pt);
+  } else if (u < 2 * pt) {
     axis = 1;
-    u = rescale(u, 0.25, 0.25);
+    u = rescale(u, pt, pt);
   } else {
     axis = 2;
-    u = rescale(u, 0.5, 0.5);
+    u = rescale(u, 2 * pt, 1 - 2 * pt);
   }
   return sample_probe_along(xo, frame, profile, axis, float(std::min(u, double(kOneMinusEpsilon))), u2, o);
 }

@@ -61,13 +61,21 @@ struct ProbeOptions {
   ProbeHits hits = ProbeHits::all;
 };
 
+/// Probability of a probe along the normal with `mis` axes (each tangent axis gets half the
+/// rest). The seed uses 1/2; more normal probes lower the variance wherever the surface is
+/// flat at the profile's scale (a tangent probe finds almost nothing there, so each normal
+/// probe counts 1 / p_n times), while the full-pdf MIS keeps every choice unbiased.
+/// Measured by bench_sss_variance --convergence on bench/cycles' head.
+inline constexpr float kNormalAxisProbability = 0.75f;
+inline constexpr float kTangentAxisProbability = (1 - kNormalAxisProbability) / 2;
+
 /// Axis indices of the shading frame: 0 = s (the seed's u), 1 = t (v), 2 = n.
 inline Vec3 frame_axis(const Frame& f, int axis) { return axis == 0 ? f.s : (axis == 1 ? f.t : f.n); }
-/// Probability of choosing `axis`: (1/4, 1/4, 1/2) for mis, (0, 0, 1) for normal.
+/// Probability of choosing `axis`: (p_t, p_t, p_n) for mis, (0, 0, 1) for normal.
 inline float axis_probability(int axis, ProbeAxes axes) {
   if (axes == ProbeAxes::normal) return axis == 2 ? 1.0f : 0.0f;
   if (axes == ProbeAxes::split) return 1.0f;
-  return axis == 2 ? 0.5f : 0.25f;
+  return axis == 2 ? kNormalAxisProbability : kTangentAxisProbability;
 }
 /// Probability of choosing channel c: uniform over the active channels (albedo > 0),
 /// 0 for the others. Why uniform rather than by albedo: a dark channel still needs its

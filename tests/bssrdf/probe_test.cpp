@@ -46,8 +46,8 @@ TEST(SampleProbe, SegmentIsAChordParallelToTheAxis) {
     EXPECT_NEAR(length(s->end - xo), R, 1e-5f * R);
     EXPECT_LE(s->radius, p.channels[s->channel].lobes[s->lobe].lobe.rmax());  // own truncation
   }
-  // Axis frequencies 1/4, 1/4, 1/2 within 4 binomial standard errors.
-  double want[3] = {0.25, 0.25, 0.5};
+  // Axis frequencies p_t, p_t, p_n within 4 binomial standard errors.
+  double want[3] = {kTangentAxisProbability, kTangentAxisProbability, kNormalAxisProbability};
   for (int a = 0; a < 3; ++a)
     EXPECT_NEAR(axis_count[a] / double(n), want[a], 4 * std::sqrt(want[a] * (1 - want[a]) / n));
 }
@@ -55,9 +55,10 @@ TEST(SampleProbe, SegmentIsAChordParallelToTheAxis) {
 TEST(SampleProbe, OneNumberIsReusedForAxisChannelLobeAndRadius) {
   RgbProfile p = test::three_lobe_profile();
   Frame f;
-  // u1 = 0.1 (axis u), 0.35 (axis v) and 0.7 (axis n) all rescale to 0.4 for what follows.
-  auto a = sample_probe(Vec3(0), f, p, 0.1f, 0.3f), b = sample_probe(Vec3(0), f, p, 0.35f, 0.3f),
-       c = sample_probe(Vec3(0), f, p, 0.7f, 0.3f);
+  // u1 in the middle of the axis u, v and n ranges: each rescales to 0.4 for what follows.
+  const float pt = kTangentAxisProbability, pn = kNormalAxisProbability;
+  auto a = sample_probe(Vec3(0), f, p, 0.4f * pt, 0.3f), b = sample_probe(Vec3(0), f, p, pt + 0.4f * pt, 0.3f),
+       c = sample_probe(Vec3(0), f, p, 2 * pt + 0.4f * pn, 0.3f);
   ASSERT_TRUE(a && b && c);
   EXPECT_EQ(a->axis, 0);
   EXPECT_EQ(b->axis, 1);
