@@ -4,13 +4,17 @@
 // every sample hit the head has exactly the head's albedo), plus the renderers' own timing
 // attributes from the EXR headers. Prints one JSON document on stdout.
 //
-//   bench_image_stats --ref REF.exr [--mask MASK.exr --mask-channel albedo.R
+//   bench_image_stats --ref REF.exr [--ref2 REF_HALF2.exr] [--mask MASK.exr --mask-channel albedo.R
 //                     --region NAME=VALUE ... --erode N] IMAGE.exr ...
+//
+// With --ref2 the reference is the mean of two independent halves and its own noise per region,
+// E|A - B|^2 / 4, is printed too (ref.noise), so that it can be subtracted from the MSEs.
 //
 // Exit status: 0, or 2 with a message naming the file and the problem (unreadable file, size
 // or channel mismatch, unknown option).
 #include <OpenImageIO/imageio.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -111,7 +115,7 @@ Region make_region(const std::string& name, const Loaded& mask, int ch, float va
 }
 
 int run(int argc, char** argv) {
-  std::string ref_path, mask_path, mask_channel = "albedo.R";
+  std::string ref_path, ref2_path, mask_path, mask_channel = "albedo.R";
   std::vector<std::pair<std::string, float>> region_specs;
   std::vector<std::string> images;
   int erode = 0;
@@ -123,6 +127,8 @@ int run(int argc, char** argv) {
     };
     if (a == "--ref") {
       ref_path = value("--ref");
+    } else if (a == "--ref2") {
+      ref2_path = value("--ref2");
     } else if (a == "--mask") {
       mask_path = value("--mask");
     } else if (a == "--mask-channel") {
@@ -161,6 +167,24 @@ int run(int argc, char** argv) {
     if (ch < 0) fail(mask_path + ": no channel \"" + mask_channel + "\"");
     for (const auto& [name, v] : region_specs) regions.push_back(make_region(name, mask, ch, v, erode));
   }
+  // Two independent halves of the reference: the reference is their mean, and its own noise
+  // (the variance of that mean) is E|A - B|^2 / 4 per pixel, measured rather than modelled.
+  std::vector<std::array<double, 3>> ref_noise(regions.size(), {0, 0, 0});
+  if (!ref2_path.empty()) {
+    Loaded b = load(ref2_path);
+    int bc[3] = {b.channel("R"), b.channel("G"), b.channel("B")};
+    if (b.width != ref.width || b.height != ref.height || bc[0] < 0 || bc[1] < 0 || bc[2] < 0)
+      fail(ref2_path + ": not the size or channels of " + ref_path);
+    for (int y = 0; y < ref.height; ++y)
+      for (int x = 0; x < ref.width; ++x)
+        for (int k = 0; k < 3; ++k) {
+          float& a = ref.pixels[(size_t(y) * ref.width + x) * ref.nchannels + rc[k]];
+          double d = double(a) - double(b.at(x, y, bc[k]));
+          for (size_t i = 0; i < regions.size(); ++i)
+            if (regions[i].in[size_t(y) * ref.width + x]) ref_noise[i][k] += d * d / 4 / double(regions[i].count);
+          a = float(0.5 * (double(a) + double(b.at(x, y, bc[k]))));
+        }
+  }
   auto means = [&](const Loaded& img, const int* c, const Region& r, double out[3]) {
     double s[3] = {0, 0, 0};
     for (int y = 0; y < img.height; ++y)
@@ -178,6 +202,9 @@ int run(int argc, char** argv) {
     means(ref, rc, regions[i], m);
     out += (i ? ", " : "") + json_string(regions[i].name) + ": " + json_array(m, 3);
   }
+  out += "}, \"noise\": {";
+  for (size_t i = 0; i < regions.size(); ++i)
+    out += (i ? ", " : "") + json_string(regions[i].name) + ": " + json_array(ref_noise[i].data(), 3);
   out += "}},\n  \"images\": [";
   for (size_t n = 0; n < images.size(); ++n) {
     Loaded img = load(images[n]);

@@ -2,11 +2,11 @@
 """Dermis against Blender Cycles 3.4 on one matched scene (bench/cycles/README.md).
 
 Builds both renderers' scenes from scene.SCENE, renders each at several sample counts and
-once at a high sample count as its own reference (cached by a hash of the settings), and
-prints per renderer: CPU seconds per sample, RMSE against its own reference on the object
-and over the frame, the per-sample variance those imply (the reference's own noise removed), the CPU time to
-equal RMSE as a ratio Dermis / Cycles, and the difference of the two
-references' means on the object and on the floor.
+at a high sample count as its own reference (two independent halves, cached by a hash of the
+settings), and prints per renderer: CPU seconds per sample, RMSE against its own reference on
+the object and over the frame, the per-sample variance those imply (the reference's own
+noise, measured from its halves, removed), the CPU time to equal RMSE as a ratio
+Dermis / Cycles, and the difference of the two references' means on the object and floor.
 
     bench/cycles/run.py [--quick] [--variants static,motion] [--spp 16,64,256] [--ref-spp 2048]
 
@@ -113,8 +113,9 @@ class Renderers:
         return out, wall, cpu
 
 
-def image_stats(args, ref, mask, regions, images):
-    cmd = [args.stats, "--ref", ref, "--mask", mask, "--mask-channel", "albedo.R", "--erode", "1"]
+def image_stats(args, refs, mask, regions, images):
+    cmd = [args.stats, "--ref", refs[0], "--ref2", refs[1], "--mask", mask, "--mask-channel", "albedo.R",
+           "--erode", "1"]
     for name, value in regions:
         cmd += ["--region", "%s=%r" % (name, value)]
     r = subprocess.run(cmd + images, capture_output=True, text=True)
@@ -133,26 +134,16 @@ def slope(xs, ys):
     return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
 
 
-def noise_fit(spps, mses, ref_spp):
-    """The noise of the renders against their own reference, with the reference's own noise
-    removed. MSE(n) = E(n) + E(N_ref), E(n) the error of an n-sample render; E follows a power
+def noise_fit(spps, mses, ref_noise):
+    """The renders' own noise: MSE against the reference less the reference's measured noise
+    (ref_noise, the variance of the reference from its two halves). The noise follows a power
     law A n^(2b) (b = -0.5 for plain Monte Carlo; quasi-Monte Carlo can do better on smooth
-    integrands, so b is fitted rather than assumed). Fitted by least squares in log-log over
-    the sample counts, iterating the reference correction E(N_ref) = A N_ref^(2b).
-    Returns (corrected MSE per spp, b, A)."""
-    corr = list(mses)
-    b, A = -0.5, mses[-1] * spps[-1]
-    for _ in range(8):
-        if len(spps) > 1:
-            xs = [math.log(n) for n in spps]
-            ys = [0.5 * math.log(max(c, 1e-30)) for c in corr]
-            b = slope(xs, ys)
-            A = math.exp(2 * (sum(ys) / len(ys) - b * sum(xs) / len(xs)))
-        else:
-            A = corr[-1] / spps[-1] ** (2 * b)
-        ref = A * ref_spp ** (2 * b)
-        corr = [max(m - ref, 1e-30) for m in mses]
-    return corr, b, A
+    integrands), b fitted by least squares in log-log. Returns (noise MSE per spp, b)."""
+    corr = [max(m - ref_noise, 1e-30) for m in mses]
+    b = float("nan")
+    if len(spps) > 1:
+        b = slope([math.log(n) for n in spps], [0.5 * math.log(c) for c in corr])
+    return corr, b
 
 
 def spp_for_rmse(spps, rmses, target):
@@ -217,26 +208,30 @@ def measure_variant(variant, args, R):
 
     refdir = os.path.join(R.work, "refs")
     os.makedirs(refdir, exist_ok=True)
+    # Each reference is two independent halves (ref_spp / 2 each, seeds REF_SEED and REF_SEED + 1):
+    # their mean is the reference and their difference measures its own noise.
     # "scene": one reference per base scene, shared by builds and --dermis-set options that do not
     # change the estimator's mean (faster iterations; wrong for a change that does).
-    if args.dermis_ref_key == "binary":
-        dkey = scn.settings_hash({"renderer": "dermis", "binary": R.dermis_hash, "shot": shot, "assets": assets,
-                                  "spp": args.ref_spp, "seed": REF_SEED})
-    else:
-        dkey = scn.settings_hash({"renderer": "dermis", "binary": "", "shot": base_shot, "assets": assets,
-                                  "spp": args.ref_spp, "seed": REF_SEED})
-    ckey = scn.settings_hash({"renderer": "cycles", "version": R.blender_version, "script": R.script_hash, "job": job,
-                              "assets": assets, "spp": args.ref_spp, "seed": REF_SEED, "threads": "any"})
-    dref = os.path.join(refdir, "dermis_%s_%s.0001.exr" % (variant, dkey))
-    cref = os.path.join(refdir, "cycles_%s_%s.exr" % (variant, ckey))
-    if not os.path.exists(dref):
-        print("[%s] Dermis reference, %d spp (cached as %s) ..." % (variant, args.ref_spp, os.path.basename(dref)),
-              flush=True)
-        R.dermis(shot_path, dref.replace("0001", "####"), args.ref_spp, REF_SEED)
-    if not os.path.exists(cref):
-        print("[%s] Cycles reference, %d spp (cached as %s) ..." % (variant, args.ref_spp, os.path.basename(cref)),
-              flush=True)
-        R.cycles(job_path, cref, args.ref_spp, REF_SEED)
+    half = args.ref_spp // 2
+    drefs, crefs = [], []
+    for h in (0, 1):
+        if args.dermis_ref_key == "binary":
+            key = {"renderer": "dermis", "binary": R.dermis_hash, "shot": shot}
+        else:
+            key = {"renderer": "dermis", "binary": "", "shot": base_shot}
+        key.update({"assets": assets, "spp": half, "seed": REF_SEED + h})
+        drefs.append(os.path.join(refdir, "dermis_%s_%s.0001.exr" % (variant, scn.settings_hash(key))))
+        ckey = scn.settings_hash({"renderer": "cycles", "version": R.blender_version, "script": R.script_hash,
+                                  "job": job, "assets": assets, "spp": half, "seed": REF_SEED + h})
+        crefs.append(os.path.join(refdir, "cycles_%s_%s.exr" % (variant, ckey)))
+        if not os.path.exists(drefs[h]):
+            print("[%s] Dermis reference, half %d: %d spp (cached as %s) ..." %
+                  (variant, h + 1, half, os.path.basename(drefs[h])), flush=True)
+            R.dermis(shot_path, drefs[h].replace("0001", "####"), half, REF_SEED + h)
+        if not os.path.exists(crefs[h]):
+            print("[%s] Cycles reference, half %d: %d spp (cached as %s) ..." %
+                  (variant, h + 1, half, os.path.basename(crefs[h])), flush=True)
+            R.cycles(job_path, crefs[h], half, REF_SEED + h)
 
     runs = {"dermis": [], "cycles": []}
     for spp in args.spp:
@@ -261,14 +256,13 @@ def measure_variant(variant, args, R):
         runs["cycles"].append({"spp": spp, "path": out, "wall": wall, "cpu": cpu})
 
     regions = [("object", desc["head"]["albedo"]), ("floor", desc["floor"]["albedo"])]
-    res = {"variant": variant, "ref_spp": args.ref_spp, "refs": {"dermis": dref, "cycles": cref}}
-    st_c = image_stats(args, cref, dref, regions, [r["path"] for r in runs["cycles"]] + [dref])
-    st_d = image_stats(args, dref, dref, regions, [r["path"] for r in runs["dermis"]])
+    res = {"variant": variant, "ref_spp": args.ref_spp, "refs": {"dermis": drefs, "cycles": crefs}}
+    st_c = image_stats(args, crefs, drefs[0], regions, [r["path"] for r in runs["cycles"]])
+    st_d = image_stats(args, drefs, drefs[0], regions, [r["path"] for r in runs["dermis"]])
     res["pixels"] = st_c["regions"]
     res["mean_diff"] = {}
     for reg in ("object", "floor"):
-        c = st_c["ref"]["mean"][reg]
-        d = st_c["images"][-1]["mean"][reg]
+        c, d = st_c["ref"]["mean"][reg], st_d["ref"]["mean"][reg]
         res["mean_diff"][reg] = [d[k] / c[k] - 1 if c[k] > 0 else float("nan") for k in range(3)]
     for name, st, rr in (("cycles", st_c, runs["cycles"]), ("dermis", st_d, runs["dermis"])):
         r = {"spp": [x["spp"] for x in rr], "cpu": [x["cpu"] for x in rr], "wall": [x["wall"] for x in rr]}
@@ -279,7 +273,7 @@ def measure_variant(variant, args, R):
         r["render_cpu_per_sample"] = (parse_duration(t) if t else float("nan")) * args.threads / rr[-1]["spp"]
         for reg in ("object", "frame"):
             mses = [sum(st["images"][i]["mse"][reg]) / 3 for i in range(len(rr))]
-            corr, expo, _ = noise_fit(r["spp"], mses, args.ref_spp)
+            corr, expo = noise_fit(r["spp"], mses, sum(st["ref"]["noise"][reg]) / 3)
             r[reg] = {"rmse": [math.sqrt(m) for m in mses], "rmse_corrected": [math.sqrt(c) for c in corr],
                       "sigma2": [c * n for c, n in zip(corr, r["spp"])], "exponent": expo}
         res[name] = r
@@ -358,7 +352,7 @@ def main():
         args.spp = [int(s) for s in (args.spp or ("8,32" if args.quick else "16,64,256")).split(",")]
         if args.ref_spp is None:
             args.ref_spp = 512 if args.quick else 2048
-        if any(s < 1 for s in args.spp) or args.ref_spp <= max(args.spp):
+        if any(s < 1 for s in args.spp) or args.ref_spp <= max(args.spp) or args.ref_spp < 2:
             raise BenchError("--spp values must be >= 1 and below --ref-spp (%d)" % args.ref_spp, 2)
         args.dermis_set = [parse_setting(t) for t in args.dermis_set]
         variants = [v for v in args.variants.split(",") if v]
