@@ -289,7 +289,16 @@ HitStats exit_samples(const Scenes& sc, const ShadingPoint& x, const ProbeHit& h
     int st = j % S;
     float u_pick = (float(st) + rng.uniform()) / float(S);
     Vec2 u_light{rng.uniform(), rng.uniform()};
-    Rgb d = sample_direct(s, h.sp, fi, lobe, {0, 0, 1}, x.time, u_pick, u_light, rays);
+    Rgb d;
+    const int nl = int(s.lights.size());
+    if (nl > 1 && nl <= 4) {
+      // As scatter_subsurface with few lights: one sample of each light, the same numbers.
+      for (int l = 0; l < nl; ++l)
+        d += sample_direct(s, h.sp, fi, lobe, {0, 0, 1}, x.time, (float(l) + 0.5f) / float(nl), u_light, rays);
+      d *= 1.0f / float(nl);
+    } else {
+      d = sample_direct(s, h.sp, fi, lobe, {0, 0, 1}, x.time, u_pick, u_light, rays);
+    }
     if (!d.is_finite()) d = {};
     if (j == j_one) hs.d_first = d;
     for (int c = 0; c < 3; ++c) {
