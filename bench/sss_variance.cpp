@@ -50,6 +50,7 @@
 #include "src/io/image_input.h"
 #include "src/render/direct_light.h"
 #include "src/render/film.h"
+#include "src/render/hit_point.h"
 #include "src/render/integrator.h"
 #include "src/render/renderer.h"
 #include "src/scene/shot.h"
@@ -96,26 +97,33 @@ struct Moments {
   }
 };
 
-/// The exit lobe of scatter_subsurface: B(cos theta_i) / pi, cosine-sampled.
+/// The exit lobe of scatter_subsurface without a coat: B(cos theta_i) / pi, cosine-sampled.
 struct ExitLobe {
   const SubsurfaceBoundary& b;
-  Rgb eval(Vec3, Vec3 wi) const { return Rgb(wi.z > 0 ? b.eval(wi.z) * kInvPi : 0.0f); }
+  float factor(float mu) const { return mu > 0 ? b.eval(mu) : 0.0f; }
+  Rgb eval(Vec3, Vec3 wi) const { return Rgb(factor(wi.z) * kInvPi); }
   float pdf(Vec3, Vec3 wi) const { return cosine_hemisphere_pdf(wi.z); }
 };
 
 struct ProbeHit {
-  SurfacePoint sp;
-  Rgb a;  // R(r) times the hit's MIS weight, per channel
+  ShadingPoint sp;
+  const Material* material = nullptr;
+  Frame frame;  // the exit's shading frame (its own material's shading normal)
+  Rgb a;        // A(xo, xi) R(r) times the hit's MIS weight, per channel
 };
 
-/// The shading point of a camera hit, set up as trace_path does at depth 0.
-struct ShadingPoint {
-  SurfacePoint sp;
-  Frame frame;
+/// The shading point of a camera hit, set up as trace_path and scatter_subsurface do at
+/// depth 0.
+struct CameraHit {
+  ShadingPoint sp;
+  const Material* m = nullptr;
+  Frame frame;        // shading frame (shading normal)
+  Frame probe_frame;  // the probe disks' frame (smooth normal)
   Vec3 wo_local;
-  float side = 1;
-  float time = 0.5f;
-  const SubsurfaceMaterial* m = nullptr;
+  RgbProfile profile;
+  Rgb albedo;
+  float cone = 0;
+  float entry = 1;
 };
 
 struct Scenes {
@@ -124,24 +132,22 @@ struct Scenes {
 };
 
 /// The probe's hits, with the weights scatter_subsurface gives them.
-void trace_probe(const RenderScene& s, const ShadingPoint& x, const ProbeSegment& seg, std::vector<ProbeHit>& out) {
+void trace_probe(const RenderScene& s, const CameraHit& x, const ProbeSegment& seg, std::vector<ProbeHit>& out) {
   Vec3 d = seg.end - seg.start;
   float len = length(d);
   if (!(len > 0)) return;
-  Ray r{seg.start, d / len, 0, len, x.time};
+  Ray r{seg.start, d / len, 0, len, x.sp.time};
   std::vector<Hit> hits;
-  s.accel.probe(x.m->set, r, hits);
+  s.accel.probe(x.m->subsurface.set, r, hits);
   for (const Hit& h : hits) {
-    SurfacePoint sp = s.accel.surface(h, r);
-    if (x.side < 0) {
-      sp.ng = -sp.ng;
-      sp.ns = -sp.ns;
-    }
-    float w = probe_hit_weight(x.sp.p, x.frame, x.m->profile, seg, sp.p, sp.ng, x.m->options);
+    ShadingPoint sp = make_probe_point(s, h, r, x.sp.side, x.cone);
+    const Material& mi = s.material(sp.object);
+    if (!mi.is_subsurface()) continue;
+    float w = probe_hit_weight(x.sp.p, x.probe_frame, x.profile, seg, sp.p, sp.ng, x.m->subsurface.options);
     if (!(w > 0)) continue;
-    Rgb a = x.m->profile.eval(length(x.sp.p - sp.p)) * w;
+    Rgb a = x.m->blended_albedo(x.albedo, mi.albedo_at(sp.texture())) * x.profile.shape(length(x.sp.p - sp.p)) * w;
     if (a.is_black() || !a.is_finite()) continue;
-    out.push_back({sp, a});
+    out.push_back({sp, &mi, Frame::from_normal_tangent(mi.shading_normal(sp), sp.dpdu), a});
   }
 }
 
@@ -169,12 +175,12 @@ Rgb continuation(const Scenes& sc, Vec3 p, Vec3 ng, Vec3 wi, float pdf, float ti
     }
   }
   float pick = s.lights.empty() ? 0.0f : 1.0f / float(s.lights.size());
-  if (light >= 0) return Le * strategy_weight(s.strategy, false, pdf, pick * s.lights[light].pdf(p, wi, t));
+  if (light >= 0) return Le * strategy_weight(s.strategy, false, pdf, pick * s.lights[size_t(light)].pdf(p, wi, t));
   if (!hit) {
     Rgb L;
     for (int li : s.infinite_lights) {
-      Rgb e = s.lights[li].Le_infinite(wi);
-      if (!e.is_black()) L += e * strategy_weight(s.strategy, false, pdf, pick * s.lights[li].pdf(p, wi, kInf));
+      Rgb e = s.lights[size_t(li)].Le_infinite(wi);
+      if (!e.is_black()) L += e * strategy_weight(s.strategy, false, pdf, pick * s.lights[size_t(li)].pdf(p, wi, kInf));
     }
     return L;
   }
@@ -194,24 +200,26 @@ struct PixelResult {
 };
 
 /// The camera ray through the pixel centre at mid-shutter and its shading point, set up as
-/// trace_path does at depth 0; false when it does not hit a subsurface object.
-bool shading_point(const RenderScene& s, int px, int py, Ray& cam, ShadingPoint& x) {
+/// trace_path and scatter_subsurface do at depth 0; false when it does not hit a subsurface
+/// object.
+bool shading_point(const RenderScene& s, int px, int py, Ray& cam, CameraHit& x) {
   cam = s.camera->generate_ray({float(px) + 0.5f, float(py) + 0.5f}, {0.5f, 0.5f}, 0.5f);
   auto hit = s.accel.intersect(cam);
   if (!hit) return false;
-  x.m = s.subsurface(int(hit->mesh));
-  if (!x.m) return false;
-  x.time = cam.time;
-  x.sp = s.accel.surface(*hit, cam);
+  x.cone = footprint_spread(s) * hit->t;
+  x.sp = make_shading_point(s, *hit, cam, x.cone);
+  x.m = &s.material(x.sp.object);
+  if (!x.m->is_subsurface()) return false;
   Vec3 wo = -cam.d;
-  x.side = dot(x.sp.ng, wo) < 0 ? -1.0f : 1.0f;
-  if (dot(x.sp.ng, wo) < 0) {
-    x.sp.ng = -x.sp.ng;
-    x.sp.ns = -x.sp.ns;
-  }
-  if (dot(x.sp.ns, wo) <= 0) x.sp.ns = x.sp.ng;
-  x.frame = Frame::from_normal_tangent(x.sp.ns, x.sp.dpdu);
+  Vec3 n = x.m->shading_normal(x.sp);
+  if (dot(n, wo) <= 0) n = x.sp.ns;
+  x.frame = Frame::from_normal_tangent(n, x.sp.dpdu);
+  x.probe_frame = Frame::from_normal_tangent(x.sp.ns, x.sp.dpdu);
   x.wo_local = x.frame.to_local(wo);
+  TextureContext ctx = x.sp.texture();
+  x.albedo = x.m->albedo_at(ctx);
+  x.profile = x.m->profile_at(ctx, x.albedo);
+  x.entry = x.m->subsurface.boundary.eval(x.wo_local.z);
   return true;
 }
 
@@ -270,13 +278,13 @@ struct HitStats {
   Rgb d_first, i_first;
 };
 
-HitStats exit_samples(const Scenes& sc, const ShadingPoint& x, const ProbeHit& h, double p, const Options& o,
-                      uint64_t key, int px, int py, int k, size_t i, Pcg32& rng) {
+HitStats exit_samples(const Scenes& sc, const CameraHit& x, const ProbeHit& h, double p, const Options& o, uint64_t key,
+                      int px, int py, int k, size_t i, Pcg32& rng) {
   const RenderScene& s = *sc.s;
   const int M = std::max(o.inner, 2), S = std::max(1, std::min(o.light_strata, M));
-  const float entry = x.m->boundary.eval(x.wo_local.z);
-  Frame fi = Frame::from_normal_tangent(h.sp.ns, h.sp.dpdu);
-  ExitLobe lobe{x.m->boundary};
+  const float entry = x.entry;
+  const Frame& fi = h.frame;
+  ExitLobe lobe{h.material->subsurface.boundary};
   HitStats hs;
   // Direct light through sample_direct, the light-pick number stratified in S strata so that
   // the light choice's share can be split off (between-strata variance).
@@ -294,10 +302,10 @@ HitStats exit_samples(const Scenes& sc, const ShadingPoint& x, const ProbeHit& h
     if (nl > 1 && nl <= 4) {
       // As scatter_subsurface with few lights: one sample of each light, the same numbers.
       for (int l = 0; l < nl; ++l)
-        d += sample_direct(s, h.sp, fi, lobe, {0, 0, 1}, x.time, (float(l) + 0.5f) / float(nl), u_light, rays);
+        d += sample_direct(s, h.sp, fi, lobe, {0, 0, 1}, x.sp.time, (float(l) + 0.5f) / float(nl), u_light, rays);
       d *= 1.0f / float(nl);
     } else {
-      d = sample_direct(s, h.sp, fi, lobe, {0, 0, 1}, x.time, u_pick, u_light, rays);
+      d = sample_direct(s, h.sp, fi, lobe, {0, 0, 1}, x.sp.time, u_pick, u_light, rays);
     }
     if (!d.is_finite()) d = {};
     if (j == j_one) hs.d_first = d;
@@ -313,12 +321,13 @@ HitStats exit_samples(const Scenes& sc, const ShadingPoint& x, const ProbeHit& h
     Vec3 wl = square_to_cosine_hemisphere({rng.uniform(), rng.uniform()});
     Vec3 wi = fi.to_world(wl);
     Rgb I;
-    if (wl.z > 0 && dot(wi, ngi) > 0) {
-      float B = x.m->boundary.eval(wl.z);
+    // Into the surface without a terminator offset: no continuation (as scatter_subsurface).
+    if (wl.z > 0 && (h.sp.offset || dot(wi, ngi) > 0)) {
+      float B = lobe.factor(wl.z);
       float q = rr ? std::max(0.05f, 1 - (h.a * float(entry * B / p)).max_component()) : 0.0f;
       if (!(rr && rng.uniform() < q)) {
         Sampler sm(hash_values(key, uint32_t(k), uint32_t(i)), px, py, uint32_t(j));
-        I = continuation(sc, h.sp.p, ngi, wi, cosine_hemisphere_pdf(wl.z), x.time, sm) * (B / (1 - q));
+        I = continuation(sc, h.sp.p_offset, ngi, wi, cosine_hemisphere_pdf(wl.z), x.sp.time, sm) * (B / (1 - q));
       }
     }
     if (j == 0) hs.i_first = I;
@@ -340,33 +349,34 @@ HitStats exit_samples(const Scenes& sc, const ShadingPoint& x, const ProbeHit& h
   return hs;
 }
 
-Outer outer_sample(const Scenes& sc, const ShadingPoint& x, const Options& o, uint64_t key, int px, int py, int k,
+Outer outer_sample(const Scenes& sc, const CameraHit& x, const Options& o, uint64_t key, int px, int py, int k,
                    Pcg32& rng) {
   const RenderScene& s = *sc.s;
   Outer out;
   std::vector<ProbeHit> hits;
   std::optional<ProbeSegment> first;
-  if (x.m->options.axes == ProbeAxes::split) {
+  const ProbeOptions& opt = x.m->subsurface.options;
+  if (opt.axes == ProbeAxes::split) {
     for (int a = 0; a < 3; ++a) {
       float u1 = rng.uniform(), u2 = rng.uniform();
-      auto seg = sample_probe_along(x.sp.p, x.frame, x.m->profile, a, u1, u2, x.m->options);
+      auto seg = sample_probe_along(x.sp.p, x.probe_frame, x.profile, a, u1, u2, opt);
       if (!seg) continue;
       if (a == 2 || !first) first = seg;
       trace_probe(s, x, *seg, hits);
     }
   } else {
     float u1 = rng.uniform(), u2 = rng.uniform();
-    first = sample_probe(x.sp.p, x.frame, x.m->profile, u1, u2, x.m->options);
+    first = sample_probe(x.sp.p, x.probe_frame, x.profile, u1, u2, opt);
     if (first) trace_probe(s, x, *first, hits);
   }
   if (first) {
     out.channel = first->channel;
-    out.axis = x.m->options.axes == ProbeAxes::split ? 0 : first->axis;
+    out.axis = opt.axes == ProbeAxes::split ? 0 : first->axis;
   }
   out.hits = hits.size();
   if (hits.empty()) return out;
-  const bool one = x.m->options.hits == ProbeHits::one;
-  const double e = x.m->boundary.eval(x.wo_local.z), e2 = e * e;
+  const bool one = opt.hits == ProbeHits::one;
+  const double e = x.entry, e2 = e * e;
   std::vector<float> lum(hits.size());
   double lum_sum = 0;
   for (size_t i = 0; i < hits.size(); ++i) {
@@ -456,7 +466,7 @@ PixelResult measure_pixel(const Scenes& sc, const Options& o, int px, int py) {
   const RenderScene& s = *sc.s;
   PixelResult res;
   Ray cam;
-  ShadingPoint x;
+  CameraHit x;
   if (!shading_point(s, px, py, cam, x)) return res;
   res.valid = true;
   const uint64_t key = hash_values(o.seed, uint32_t(px), uint32_t(py));
@@ -549,7 +559,7 @@ std::vector<D3> convergence(const RenderScene& s, const Options& o, const std::v
     for (size_t p = r.begin(); p != r.end(); ++p) {
       auto [px, py] = pix[p];
       Ray cam;
-      ShadingPoint x;
+      CameraHit x;
       if (!shading_point(s, px, py, cam, x)) continue;
       for (size_t k = 0; k < ns.size(); ++k) {
         std::array<Moments, 3> m;
@@ -604,7 +614,7 @@ int run(const Options& o) {
   for (int y = 0; y < scene->settings.height; ++y)
     for (int x = 0; x < scene->settings.width; ++x) {
       Ray r;
-      ShadingPoint sp;
+      CameraHit sp;
       if (shading_point(*scene, x, y, r, sp)) cand.emplace_back(x, y);
     }
   if (cand.empty()) throw std::runtime_error(o.shot + ": no pixel centre sees a subsurface object");
@@ -612,27 +622,26 @@ int run(const Options& o) {
   int n = std::min<int>(o.pixels, int(cand.size()));
   for (int i = 0; i < n; ++i) pix.push_back(cand[size_t((2 * i + 1) * cand.size() / (2 * size_t(n)))]);
 
-  const SubsurfaceMaterial* m = nullptr;
+  CameraHit first;
   {
     Ray r;
-    ShadingPoint sp;
-    shading_point(*scene, pix[0].first, pix[0].second, r, sp);
-    m = sp.m;
+    shading_point(*scene, pix[0].first, pix[0].second, r, first);
   }
+  const RgbProfile& prof = first.profile;
+  const ProbeOptions& opt = first.m->subsurface.options;
   std::printf("subsurface variance decomposition: %s, frame %d\n", o.shot.c_str(), frame);
   std::printf(
       "  %zu of %zu subsurface pixels; %d probes x %d exit samples each (direct and continuation); "
       "integrator check %d samples per point\n",
       pix.size(), cand.size(), o.outer, o.inner, o.real);
-  std::printf("  profile Rmax %.4f; channel d or rmax:", m->profile.rmax());
+  std::printf("  profile Rmax %.4f; channel d or rmax:", prof.rmax());
   for (int c = 0; c < 3; ++c)
-    if (m->profile.active(c))
-      std::printf(" %c %.5f", "RGB"[c], m -> profile.channels[size_t(c)].lobes.front().lobe.parameter());
+    if (prof.active(c)) std::printf(" %c %.5f", "RGB"[c], prof.channels[size_t(c)].lobes[0].lobe.parameter());
   std::printf("; %zu lights; probe axes %s, hits %s\n", scene->lights.size(),
-              m->options.axes == ProbeAxes::mis     ? "mis"
-              : m->options.axes == ProbeAxes::split ? "split"
-                                                    : "normal",
-              m->options.hits == ProbeHits::all ? "all" : "one");
+              opt.axes == ProbeAxes::mis     ? "mis"
+              : opt.axes == ProbeAxes::split ? "split"
+                                             : "normal",
+              opt.hits == ProbeHits::all ? "all" : "one");
 
   std::vector<PixelResult> results(pix.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, pix.size(), 1), [&](const tbb::blocked_range<size_t>& r) {

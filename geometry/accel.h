@@ -30,10 +30,21 @@ struct Hit {
 /// Surface data at a hit, in world space, at the ray's time.
 struct SurfacePoint {
   Vec3 p;
-  Vec3 ng;    ///< unit geometric normal (winding order, flipped to the shading normal's side)
-  Vec3 ns;    ///< unit shading normal (interpolated, or ng)
-  Vec3 dpdu;  ///< tangent along the first edge (for a stable shading frame)
+  Vec3 ng;  ///< unit geometric normal (winding order, flipped to the shading normal's side)
+  Vec3 ns;  ///< unit shading normal (interpolated, or ng)
+  /// dp/du and dp/dv of the triangle's UV parametrisation (world units per UV unit) when
+  /// the mesh has UVs that are not degenerate on the triangle; otherwise dpdu is the first
+  /// edge and dpdv = ng x dpdu (a stable tangent frame) and has_uv_derivatives is false.
+  Vec3 dpdu, dpdv;
   Vec2 uv;
+  bool has_uv_derivatives = false;
+  /// Where rays leaving the point start (shadow and bounce rays): p moved to the smooth
+  /// surface the shading normals describe, so that a coarse tessellation does not shadow
+  /// its own terminator (J. Hanika, "Hacking the Shadow Terminator", Ray Tracing Gems II,
+  /// 2021: p projected onto the tangent plane of each corner's normal, the projections
+  /// blended by the barycentrics, kept only where that moves p out of the surface on the side
+  /// of ns). Equal to p for meshes without normals.
+  Vec3 p_offset;
 };
 
 /// One traced ray, for replaying a render's rays elsewhere (the ray-rate benchmark).
