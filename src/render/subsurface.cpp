@@ -12,6 +12,9 @@ namespace dermis {
 
 namespace {
 
+/// Up to this many lights, every exit hit samples each light once instead of choosing one.
+constexpr int kExitAllLights = 4;
+
 /// The exit lobe at a probe hit: B(cos theta_i) T(cos theta_i) n / pi through the hit
 /// material's boundary and coat (T = n = 1 without a coat; n = Material::
 /// coat_exit_normalization), sampled by cosine.
@@ -176,7 +179,18 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());
     ExitLobe exit{h.material->subsurface.boundary, exit_coat, h.material->coat_exit_normalization(exit_coat)};
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
-    Rgb d = sample_direct(s, h.sp, exit_frame(h), exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
+    Frame fi = exit_frame(h);
+    Rgb d;
+    const int nl = int(s.lights.size());
+    if (nl > 1 && nl <= kExitAllLights) {
+      // Few lights: one sample of each (the same numbers), so that no light-choice variance
+      // is left. sample_direct picks light floor(u_pick n) and divides by its probability 1/n.
+      for (int l = 0; l < nl; ++l)
+        d += sample_direct(s, h.sp, fi, exit, {0, 0, 1}, xo.time, (float(l) + 0.5f) / float(nl), u_light, rays);
+      d *= 1.0f / float(nl);
+    } else {
+      d = sample_direct(s, h.sp, fi, exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
+    }
     out.direct += d * h.weight * one_scale * entry;
   }
   // Continue from one shaded hit chosen in proportion to its weight (no path splitting).
