@@ -13,3 +13,9 @@ add_executable(bench_farm farm_bench.cpp)
 target_link_libraries(bench_farm PRIVATE dermis_render dermis_scene dermis_io)
 add_executable(bench_lights lights_bench.cpp)
 target_link_libraries(bench_lights PRIVATE dermis_render dermis_scene dermis_io)
+# Cycles comparison (bench/cycles/run.py): image statistics of the renders.
+add_executable(bench_image_stats cycles/image_stats.cpp)
+target_link_libraries(bench_image_stats PRIVATE OpenImageIO::OpenImageIO)
+# Variance decomposition of the subsurface estimator on a shot (e.g. bench/cycles' head).
+add_executable(bench_sss_variance sss_variance.cpp)
+target_link_libraries(bench_sss_variance PRIVATE dermis_render dermis_scene dermis_io TBB::tbb)
