@@ -2,9 +2,10 @@
 # corpus/<target>/. With DERMIS_FUZZ (clang, ./scripts/fuzz) each links libFuzzer and is
 # run by the script; otherwise each links replay_main.cpp and the suite replays its corpus,
 # so that every past finding stays a regression test.
-set(DERMIS_FUZZ_TARGETS shot obj)
+set(DERMIS_FUZZ_TARGETS shot obj cli)
 set(DERMIS_FUZZ_LIBS_shot dermis_scene)
 set(DERMIS_FUZZ_LIBS_obj dermis_geometry dermis_subdiv)
+set(DERMIS_FUZZ_LIBS_cli dermis_app)
 foreach(t IN LISTS DERMIS_FUZZ_TARGETS)
   if(DERMIS_FUZZ)
     set(exe fuzz_${t})
