@@ -38,9 +38,12 @@ Rgb sample_direct(const RenderScene& s, const ShadingPoint& sp, const Frame& fra
                   float time, float u_pick, Vec2 u, uint64_t& rays) {
   if (s.lights.empty() || s.strategy == DirectStrategy::BsdfOnly) return {};
   DERMIS_CHECK(s.light_sampler && s.committed_lights == s.lights.size());  // RenderScene::commit_lights()
-  // Chosen and sampled from where the shadow ray starts (the terminator offset); the
-  // emission MIS weight evaluates both densities at the same point (Emitter::prev_p).
-  auto picked = s.light_sampler->sample(sp.p_offset, sp.ng, u_pick);
+  // Chosen and sampled from where the shadow ray starts (the terminator offset), with the
+  // lobe's own normal: a reflection lobe receives around the shading frame's normal, which
+  // may face a light below the triangle's plane (a light culled by the geometric normal
+  // would leave the terminator dark). The emission MIS weight evaluates both densities at
+  // the same point and normal (Scatter::p, Scatter::n_light).
+  auto picked = s.light_sampler->sample(sp.p_offset, frame.n, u_pick);
   if (!picked || !(picked->pmf > 0)) return {};
   const Light& light = s.lights[size_t(picked->light)];
   auto ls = light.sample(sp.p_offset, u);

@@ -64,6 +64,7 @@ Scatter scatter_bsdf(const RenderScene& s, const Bsdf& bsdf, const ShadingPoint&
   out.next = true;
   out.p = sp.p_offset;
   out.ng = sp.ng;
+  out.n_light = frame.n;
   out.wi = wi;
   out.weight = b->weight;
   out.pdf = b->pdf;
@@ -76,7 +77,7 @@ struct Emission {
   bool from_camera = true;
   float prev_pdf = 0;  ///< solid-angle pdf of the sample that made the ray
   Vec3 prev_p;
-  Vec3 prev_n;  ///< geometric normal there (the light sampler's pmf depends on it)
+  Vec3 prev_n;  ///< the normal next-event estimation chose its light with there (the pmf depends on it)
 };
 
 float emission_weight(const RenderScene& s, const Emission& e, int light, Vec3 d, float t) {
@@ -146,7 +147,7 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
     if (!sc.next) break;
     beta *= sc.weight;
     if (beta.is_black() || !beta.is_finite()) break;
-    em = {false, sc.pdf, sc.p, sc.ng};
+    em = {false, sc.pdf, sc.p, sc.n_light};
     if (depth + 1 >= set.rr_depth) {
       // Russian roulette on the throughput; survivors are reweighted (unbiased).
       float q = std::max(0.05f, 1 - beta.max_component());

@@ -77,6 +77,7 @@ Scatter scatter_coat(const RenderScene& s, const DielectricCoat& coat, const Sha
   out.next = true;
   out.p = xo.p_offset;
   out.ng = xo.ng;
+  out.n_light = frame.n;
   out.weight = lobe.eval(wo_local, wi) * (wi.z / (pdf * p_coat));
   // why the branch's own density (not p_coat pdf): next-event estimation above weighs its
   // light samples against `pdf`, and the two MIS weights must be a partition of unity for
@@ -196,6 +197,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   out.p = hj.sp.p_offset;
   out.ng = dot(hj.sp.ng, hj.sp.ns) >= 0 ? hj.sp.ng : -hj.sp.ng;
   out.wi = fj.to_world(wi);
+  out.n_light = fj.n;
   if (!hj.sp.offset && dot(out.wi, out.ng) <= 0) {
     out.next = false;
     return out;

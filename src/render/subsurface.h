@@ -33,6 +33,7 @@ struct Scatter {
   Rgb direct;               ///< next-event estimate (not yet multiplied by the path throughput)
   bool next = false;        ///< the path continues
   Vec3 p, ng, wi;           ///< from point p (geometric normal ng) along wi
+  Vec3 n_light;             ///< normal with which next-event estimation chose its light at p
   Rgb weight;               ///< throughput multiplier f cos / pdf (and the probe weights)
   float pdf = 0;            ///< solid-angle pdf of wi (for MIS of emission found next)
   bool subsurface = false;  ///< the event went through the subsurface (for the sss AOV)
