@@ -1,5 +1,6 @@
 // Every combination of the renderer's features, rendered end to end through the `dermis`
-// executable at a tiny resolution: how the object moves × the shutter × its material × a
+// executable at a tiny resolution: how the object moves × the shutter × its material (the
+// coated ones with an image albedo and bump, blurred through the probes) × a
 // neighbour of the same subsurface set × the thread count. The combinations are generated
 // from a list of axes: a new feature adds one axis (a name and its options, each option an
 // edit of the shot) and is then tested with every other one.
@@ -57,8 +58,15 @@ std::string box_obj(float dx, float dy, float s) {
   std::ostringstream o;
   for (int i = 0; i < 8; ++i)
     o << "v " << dx + ((i & 1) ? s : -s) << " " << dy + ((i & 2) ? s : -s) << " " << ((i & 4) ? s : -s) << "\n";
+  // Each face maps the whole texture (for the textured materials; face-varying in a cage).
+  o << "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n";
   // Faces of the cube with vertex index bits (x, y, z), counter-clockwise seen from outside.
-  o << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+  for (const char* f : {"1 3 4 2", "5 6 8 7", "1 2 6 5", "3 7 8 4", "1 5 7 3", "2 4 8 6"}) {
+    std::istringstream in(f);
+    o << "f";
+    for (int k = 1, v; in >> v; ++k) o << " " << v << "/" << k;
+    o << "\n";
+  }
   return o.str();
 }
 
@@ -69,6 +77,15 @@ fs::path assets() {
     fs::create_directories(d);
     auto write = [&](const std::string& name, const std::string& text) { std::ofstream(d / name) << text; };
     write("box.obj", box_obj(0, 0, 0.5f));
+    // An 8 x 8 checker as a binary PPM (8-bit: sRGB - Texture by default), read through
+    // OpenImageIO and converted once into the texture cache of this folder.
+    std::string ppm = "P6\n8 8\n255\n";
+    for (int y = 0; y < 8; ++y)
+      for (int x = 0; x < 8; ++x) {
+        const bool on = ((x >> 1) + (y >> 1)) & 1;
+        ppm += on ? std::string("\xe0\xb0\x90") : std::string("\x40\x60\x30");
+      }
+    write("checker.ppm", ppm);
     write("neighbour.obj", box_obj(1.0f, 0, 0.5f));
     // Sequences over frames 1..3: the box moves right and up, one unit per frame.
     for (int f = 1; f <= 3; ++f) {
@@ -132,14 +149,23 @@ std::vector<Axis> axes() {
   Axis shutter{"shutter", {{"closed", [](ShotSpec&) {}}, {"open", [](ShotSpec& s) {
                                                             s.shot["camera"]["shutter"] = {-0.25, 0.25};
                                                           }}}};
-  auto subsurface = [](bool coat) {
-    return [coat](ShotSpec& s) {
+  // The textured variants: an image albedo (probe hits read it at their own UVs, blurred
+  // with albedo_blur) and a bump map from the same image, at every motion.
+  const json texture = {{"texture", (assets() / "checker.ppm").string()}, {"wrap", "periodic"}};
+  auto subsurface = [texture](bool coat) {
+    return [coat, texture](ShotSpec& s) {
       json m = {{"type", "subsurface"},
                 {"albedo", {0.8, 0.5, 0.4}},
                 {"radius", {0.3, 0.15, 0.08}},
                 {"profile", "burley"},
                 {"sss_set", "asset"}};
-      if (coat) m["coat"] = {{"roughness", 0.3}};
+      if (coat) {
+        m["coat"] = {{"roughness", 0.3}};
+        m["albedo"] = texture;
+        m["albedo_blur"] = 0.5;
+        m["bump"] = texture;
+        m["bump_scale"] = 0.01;
+      }
       s.shot["materials"]["hero"] = m;
       s.subsurface = true;
     };
@@ -149,12 +175,13 @@ std::vector<Axis> axes() {
                   [](ShotSpec& s) {
                     s.shot["materials"]["hero"] = {{"type", "diffuse"}};
                   }},
-                 {"coated_diffuse",
-                  [](ShotSpec& s) {
-                    s.shot["materials"]["hero"] = {{"type", "coated_diffuse"}, {"albedo", {0.6, 0.3, 0.2}}};
+                 {"coated_diffuse_textured",
+                  [texture](ShotSpec& s) {
+                    s.shot["materials"]["hero"] = {
+                        {"type", "coated_diffuse"}, {"albedo", texture}, {"bump", texture}, {"bump_scale", 0.01}};
                   }},
                  {"subsurface", subsurface(false)},
-                 {"subsurface_coat", subsurface(true)}}};
+                 {"subsurface_coat_textured", subsurface(true)}}};
   // A still object touching the hero, with a material of the hero's subsurface set when the
   // hero's is subsurface: probes from the moving hero land on it at the ray's time.
   Axis neighbour{"neighbour", {{"none", [](ShotSpec&) {}}, {"still_same_set", [](ShotSpec& s) {
@@ -214,7 +241,7 @@ RenderRun render(const ShotSpec& s, const fs::path& dir, int threads) {
   fs::create_directories(dir);
   fs::path shot = dir / "shot.json";
   std::ofstream(shot) << s.shot.dump(1);
-  std::string cmd = bin() + " render " + shot.string() + " --quiet --no-preview --threads " + std::to_string(threads) +
+  std::string cmd = "DERMIS_TEXTURE_CACHE=" + (assets() / "texture_cache").string() + " " + bin() + " render " + shot.string() + " --quiet --no-preview --threads " + std::to_string(threads) +
                     " -o " + (dir / "f.####.exr").string() + " 2>" + (dir / "err").string() + " >/dev/null";
   int st = std::system(cmd.c_str());
   RenderRun r;
