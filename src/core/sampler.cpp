@@ -75,8 +75,7 @@ void PixelKeys::compute(uint64_t pixel_key, uint32_t d, uint64_t out[2]) {
   out[1] = mix64(out[0]);
 }
 
-Vec2 Sampler::next_2d() {
-  uint32_t d = dim_++;
+void Sampler::raw_2d(uint32_t d, uint32_t& x, uint32_t& y) const {
   uint64_t local[2];
   const uint64_t* key = local;
   if (cache_ && d < PixelKeys::kMaxDims)
@@ -90,8 +89,26 @@ Vec2 Sampler::next_2d() {
   // coordinate in its own reversed domain: for x (dimension 0, the bit reversal of the
   // index) that is the shuffled index itself; for y the reversed dimension-1 matrix.
   uint32_t idx = sobol_dim0(scramble_reversed(rev_index_, uint32_t(key[0])));
-  uint32_t x = sobol_dim0(scramble_reversed(idx, uint32_t(key[0] >> 32)));
-  uint32_t y = sobol_dim0(scramble_reversed(sobol_dim1_reversed(idx), uint32_t(key[1])));
+  x = sobol_dim0(scramble_reversed(idx, uint32_t(key[0] >> 32)));
+  y = sobol_dim0(scramble_reversed(sobol_dim1_reversed(idx), uint32_t(key[1])));
+}
+
+Vec2 Sampler::next_2d() {
+  uint32_t x, y;
+  raw_2d(dim_++, x, y);
+  return {to_unit_float(x), to_unit_float(y)};
+}
+
+Vec2 Sampler::shifted_2d(uint32_t d, uint32_t k) const {
+  uint32_t x, y;
+  raw_2d(d, x, y);
+  if (k != 0) {
+    // why no sample index in the key: the shift must be common to all of the pixel's
+    // samples to keep their net a net.
+    uint64_t h = hash_values(pixel_key_, d, k, 0x5a1f7u);
+    x ^= uint32_t(h);
+    y ^= uint32_t(h >> 32);
+  }
   return {to_unit_float(x), to_unit_float(y)};
 }
 

@@ -62,11 +62,20 @@ class Sampler {
   /// A hashed (not low-discrepancy) pair for the k-th extra use of dimension pair `d`, e.g.
   /// the light sample of the k-th probe hit: depends only on (seed, pixel, sample, d, k).
   Vec2 extra_2d(uint32_t d, uint32_t k) const;
+  /// The low-discrepancy pair of dimension `d` (as set_dimension(d); next_2d(), without
+  /// moving the current dimension) xor-ed with a key of (seed, pixel, d, k) that is the same
+  /// for every sample of the pixel; k = 0 is the plain pair. A digital shift of an
+  /// Owen-scrambled (0,2)-sequence is another one, so the k-th copy stays stratified over the
+  /// pixel's samples (unlike extra_2d) while the copies differ from each other: for k uses of
+  /// one decision per sample, e.g. the light sample of the k-th probe hit.
+  Vec2 shifted_2d(uint32_t d, uint32_t k) const;
   uint32_t dimension() const { return dim_; }
 
  private:
   friend class PixelKeys;
   static uint64_t hash_pixel(uint64_t seed, int px, int py);
+  /// Dimension pair d of this sample as 32-bit fractions.
+  void raw_2d(uint32_t d, uint32_t& x, uint32_t& y) const;
   uint64_t pixel_key_;
   uint32_t index_;
   uint32_t rev_index_;  ///< bit-reversed sample index

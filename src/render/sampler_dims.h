@@ -3,8 +3,8 @@
 /// sample takes the first kCameraDims pairs; bounce k then owns kDimsPerBounce pairs from
 /// kCameraDims + k * kDimsPerBounce, so that a decision at bounce k uses the same
 /// low-discrepancy dimensions whatever the earlier bounces drew. Decisions beyond one per
-/// pair (the k-th probe hit's light sample, ...) use hashed extra pairs keyed by the same
-/// named dimension.
+/// pair (the k-th probe hit's light sample, the tangent probes of split axes) use digitally
+/// shifted copies of the same named pair, stratified over the pixel's samples as the pair is.
 
 #include <cstdint>
 
@@ -19,10 +19,10 @@ inline constexpr uint32_t kCameraDims = uint32_t(CameraDim::count);
 /// Pairs of one bounce.
 enum class BounceDim : uint32_t {
   branch = 0,    ///< x: BSDF lobe, or coat vs subsurface; y: which probe hit the path continues from
-  light = 1,     ///< the light sample's position (first shaded probe hit: later hits use extras)
+  light = 1,     ///< the light sample's position (first shaded probe hit: later hits use shifted copies)
   scatter = 2,   ///< the BSDF or exit-lobe direction
   roulette = 3,  ///< x: Russian roulette
-  probe = 4,     ///< the probe: x axis/channel/lobe/radius, y angle (split axes: extras 1, 2)
+  probe = 4,     ///< the probe: x axis/channel/lobe/radius, y angle (split axes: shifted copies 1, 2)
   pick = 5,      ///< x: which light (NEE); y: the probe hit kept by `probe_hits: one`
   count
 };
@@ -40,6 +40,9 @@ class BounceSampler {
   }
   /// The k-th extra (hashed) pair of dimension `d`, k >= 1 (k = 0 would be get(d)'s role).
   Vec2 extra(BounceDim d, uint32_t k) const { return s_.extra_2d(base_ + uint32_t(d), k); }
+  /// The k-th digitally shifted copy of the pair of dimension `d` (Sampler::shifted_2d):
+  /// low-discrepancy over the pixel's samples like get(d); k = 0 is get(d)'s pair.
+  Vec2 shifted(BounceDim d, uint32_t k) const { return s_.shifted_2d(base_ + uint32_t(d), k); }
 
  private:
   Sampler& s_;

@@ -119,14 +119,11 @@ void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHi
     if (auto seg = sample_probe(c.xo.p, c.frame, c.profile, u.x, u.y, o)) trace_probe(c, *seg, hits, rays);
     return;
   }
-  // One probe along each axis; the axes share the sample, shifted (mod 1) by a hashed
-  // offset per axis so that each stays stratified across the pixel's samples.
+  // One probe along each axis; the tangent axes take digitally shifted copies of the pair
+  // (a shift common to the pixel's samples, so that each stays stratified across them).
   for (int a = 0; a < 3; ++a) {
-    Vec2 off = a == 2 ? Vec2{} : bs.extra(BounceDim::probe, uint32_t(1 + a));
-    float u1 = u.x + off.x, u2 = u.y + off.y;
-    u1 -= std::floor(u1);
-    u2 -= std::floor(u2);
-    if (auto seg = sample_probe_along(c.xo.p, c.frame, c.profile, a, u1, u2, o)) trace_probe(c, *seg, hits, rays);
+    Vec2 ua = a == 2 ? u : bs.shifted(BounceDim::probe, uint32_t(1 + a));
+    if (auto seg = sample_probe_along(c.xo.p, c.frame, c.profile, a, ua.x, ua.y, o)) trace_probe(c, *seg, hits, rays);
   }
 }
 
@@ -171,8 +168,11 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   Vec2 u_light0 = bs.get(BounceDim::light);
   for (size_t i = first; i < last; ++i) {
     const ProbeHit& h = hits[i];
-    Vec2 u_light = i == first ? u_light0 : bs.extra(BounceDim::light, uint32_t(i));
-    float u_light_pick = i == first ? u_pick.x : bs.extra(BounceDim::pick, uint32_t(i)).x;
+    // Later hits: digitally shifted copies of the same low-discrepancy pairs, each as
+    // stratified over the pixel's samples as the first hit's (hashed numbers were not).
+    uint32_t k = uint32_t(i - first);
+    Vec2 u_light = k == 0 ? u_light0 : bs.shifted(BounceDim::light, k);
+    float u_light_pick = k == 0 ? u_pick.x : bs.shifted(BounceDim::pick, k).x;
     std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());
     ExitLobe exit{h.material->subsurface.boundary, exit_coat, h.material->coat_exit_normalization(exit_coat)};
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.

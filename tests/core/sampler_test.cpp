@@ -47,6 +47,55 @@ TEST(Sampler, EveryPairIsStratifiedPerPixel) {
   }
 }
 
+TEST(Sampler, ShiftedCopiesStayStratifiedPerPixelAndDiffer) {
+  // The k-th shifted copy of a pair (a per-pixel digital shift) is a (0,2)-sequence over the
+  // pixel's samples like the pair itself, unlike the hashed extras; k = 0 is the pair.
+  for (int m : {4, 6, 8}) {
+    for (int px : {0, 17}) {
+      for (uint32_t d : {4u, 9u}) {
+        std::vector<Vec2> k0, k1, k2, extra;
+        for (uint32_t i = 0; i < (1u << m); ++i) {
+          Sampler s(42, px, 3, i);
+          s.set_dimension(d);
+          Vec2 plain = s.next_2d();
+          Vec2 c0 = s.shifted_2d(d, 0);
+          ASSERT_EQ(c0.x, plain.x);
+          ASSERT_EQ(c0.y, plain.y);
+          EXPECT_EQ(s.dimension(), d + 1);  // shifted_2d does not move the dimension
+          k0.push_back(c0);
+          k1.push_back(s.shifted_2d(d, 1));
+          k2.push_back(s.shifted_2d(d, 2));
+          extra.push_back(s.extra_2d(d, 1));
+        }
+        EXPECT_TRUE(is_02_stratified(k1, m)) << "m=" << m << " d=" << d;
+        EXPECT_TRUE(is_02_stratified(k2, m)) << "m=" << m << " d=" << d;
+        if (m == 8) EXPECT_FALSE(is_02_stratified(extra, m)) << "d=" << d;
+        int same = 0;
+        for (size_t i = 0; i < k0.size(); ++i) same += (k0[i].x == k1[i].x) + (k1[i].x == k2[i].x);
+        EXPECT_EQ(same, 0);
+      }
+    }
+  }
+}
+
+TEST(Sampler, ShiftedCopiesAreUniform) {
+  // Mean and second moment over many pixels at one sample index, within 4 standard errors.
+  for (uint32_t k : {1u, 3u}) {
+    test::MeanVar mx, my, mxy;
+    for (int p = 0; p < 20000; ++p) {
+      Sampler s(7, p % 200, p / 200, 5);
+      Vec2 v = s.shifted_2d(11, k);
+      mx.add(v.x);
+      my.add(v.y);
+      mxy.add((v.x - 0.5) * (v.y - 0.5));
+    }
+    EXPECT_NEAR(mx.mean, 0.5, 4 * mx.std_error()) << k;
+    EXPECT_NEAR(my.mean, 0.5, 4 * my.std_error()) << k;
+    EXPECT_NEAR(mx.variance(), 1.0 / 12, 0.01) << k;
+    EXPECT_NEAR(mxy.mean, 0, 4 * mxy.std_error()) << k;
+  }
+}
+
 TEST(Sampler, PrecomputedPixelKeysGiveTheSameValues) {
   PixelKeys keys(42, 3, 9);
   for (uint32_t i : {0u, 1u, 77u}) {
