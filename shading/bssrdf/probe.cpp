@@ -51,7 +51,7 @@ template <class F>
 void for_each_strategy(const Frame& frame, const RgbProfile& profile, const Projected& p, Vec3 ni,
                        const ProbeOptions& o, const F& visit) {
   for (int a = 0; a < 3; ++a) {
-    float pa = axis_probability(a, o.axes);
+    float pa = axis_probability(a, o);
     if (pa == 0) continue;
     float cos_a = std::abs(dot(frame_axis(frame, a), ni));
     float r = std::sqrt(p.r2[a]);
@@ -87,19 +87,21 @@ std::optional<ProbeSegment> sample_probe(Vec3 xo, const Frame& frame, const RgbP
   if (profile.active_count() == 0) return std::nullopt;
   double u = std::clamp(double(u1), 0.0, double(kOneMinusEpsilon));
 
-  // Axis: u 1/4, v 1/4, n 1/2 (or n alone); u is then rescaled into [0,1).
+  // Axis: u and v (1 - p_n) / 2 each, n p_n (King et al.: 1/4, 1/4, 1/2), or n alone; u is
+  // then rescaled into [0,1).
   int axis = 2;
-  if (o.axes == ProbeAxes::normal) {
-    axis = 2;
-  } else if (u < 0.25) {
-    axis = 0;
-    u = rescale(u, 0.0, 0.25);
-  } else if (u < 0.5) {
-    axis = 1;
-    u = rescale(u, 0.25, 0.25);
-  } else {
-    axis = 2;
-    u = rescale(u, 0.5, 0.5);
+  if (o.axes != ProbeAxes::normal) {
+    double pt = 0.5 * (1.0 - double(o.normal_probability));
+    if (u < pt) {
+      axis = 0;
+      u = rescale(u, 0.0, pt);
+    } else if (u < 2 * pt) {
+      axis = 1;
+      u = rescale(u, pt, pt);
+    } else {
+      axis = 2;
+      u = rescale(u, 2 * pt, 1 - 2 * pt);
+    }
   }
   return sample_probe_along(xo, frame, profile, axis, float(std::min(u, double(kOneMinusEpsilon))), u2, o);
 }

@@ -59,15 +59,26 @@ struct ProbeOptions {
   LobeSampling lobes = LobeSampling::mis;
   MisHeuristic heuristic = MisHeuristic::balance;
   ProbeHits hits = ProbeHits::all;
+  /// `mis` only: probability of the normal axis; the two tangents share the rest equally.
+  /// King et al.'s 1/2 (u 1/4, v 1/4, n 1/2) by default; in (0, 1).
+  float normal_probability = kSeedNormalProbability;
+  static constexpr float kSeedNormalProbability = 0.5f;
 };
 
 /// Axis indices of the shading frame: 0 = s (King et al.'s u), 1 = t (v), 2 = n.
 inline Vec3 frame_axis(const Frame& f, int axis) { return axis == 0 ? f.s : (axis == 1 ? f.t : f.n); }
-/// Probability of choosing `axis`: (1/4, 1/4, 1/2) for mis, (0, 0, 1) for normal.
+/// Probability of choosing `axis`: (1 - p_n, 1 - p_n, 2 p_n) / 2 for mis with
+/// p_n = o.normal_probability, (0, 0, 1) for normal, 1 for each axis with split.
+inline float axis_probability(int axis, const ProbeOptions& o) {
+  if (o.axes == ProbeAxes::normal) return axis == 2 ? 1.0f : 0.0f;
+  if (o.axes == ProbeAxes::split) return 1.0f;
+  return axis == 2 ? o.normal_probability : 0.5f * (1 - o.normal_probability);
+}
+/// The same with the seed's p_n = 1/2: (1/4, 1/4, 1/2) for mis.
 inline float axis_probability(int axis, ProbeAxes axes) {
-  if (axes == ProbeAxes::normal) return axis == 2 ? 1.0f : 0.0f;
-  if (axes == ProbeAxes::split) return 1.0f;
-  return axis == 2 ? 0.5f : 0.25f;
+  ProbeOptions o;
+  o.axes = axes;
+  return axis_probability(axis, o);
 }
 /// Probability of choosing channel c: uniform over the active channels (albedo > 0),
 /// 0 for the others. Why uniform rather than by albedo: a dark channel still needs its
@@ -87,8 +98,8 @@ struct ProbeSegment {
 };
 
 /// Samples a probe around xo (world space) with the shading frame `frame` (orthonormal).
-/// u1 in [0,1) picks the axis and is reused, rescaled into [0,1) at each step, for the
-/// channel, then the lobe, then the radius; u2 in [0,1) gives phi = 2 pi u2 about the axis,
+/// u1 in [0,1) picks the axis (s below (1 - p_n)/2, t below 1 - p_n, n above) and is
+/// reused, rescaled into [0,1) at each step, for the channel, then the lobe, then the radius; u2 in [0,1) gives phi = 2 pi u2 about the axis,
 /// measured from the next axis in cyclic order (s -> t, n; t -> n, s; n -> s, t).
 /// nullopt when no channel is active or the chord is degenerate (r = Rmax).
 std::optional<ProbeSegment> sample_probe(Vec3 xo, const Frame& frame, const RgbProfile& profile, float u1, float u2,

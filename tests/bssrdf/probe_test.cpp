@@ -52,6 +52,44 @@ TEST(SampleProbe, SegmentIsAChordParallelToTheAxis) {
     EXPECT_NEAR(axis_count[a] / double(n), want[a], 4 * std::sqrt(want[a] * (1 - want[a]) / n));
 }
 
+TEST(SampleProbe, NormalProbabilitySetsTheAxisFrequenciesAndKeepsTheRescaledNumber) {
+  RgbProfile p = test::three_lobe_profile();
+  Frame f;
+  for (float pn : {ProbeOptions::kSeedNormalProbability, 0.75f, 0.2f}) {
+    ProbeOptions o;
+    o.normal_probability = pn;
+    double want[3] = {0.5 * (1 - pn), 0.5 * (1 - pn), pn};
+    for (int a = 0; a < 3; ++a) EXPECT_FLOAT_EQ(axis_probability(a, o), float(want[a])) << pn;
+    Pcg32 rng(11);
+    int count[3] = {0, 0, 0};
+    const int n = 100000;
+    for (int i = 0; i < n; ++i) {
+      auto s = sample_probe(Vec3(0), f, p, rng.uniform(), rng.uniform(), o);
+      ASSERT_TRUE(s);
+      ++count[s->axis];
+    }
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(count[a] / double(n), want[a], 4 * std::sqrt(want[a] * (1 - want[a]) / n)) << pn << " axis " << a;
+    // The number left after the axis is the same for each axis: u1 at the same relative
+    // position inside the three intervals gives the same channel, lobe and radius.
+    double lo[3] = {0, want[0], want[0] + want[1]};
+    ProbeOptions normal = o;
+    normal.axes = ProbeAxes::normal;
+    auto ref = sample_probe(Vec3(0), f, p, 0.4f, 0.3f, normal);
+    ASSERT_TRUE(ref);
+    for (int a = 0; a < 3; ++a) {
+      auto s = sample_probe(Vec3(0), f, p, float(lo[a] + 0.4 * want[a]), 0.3f, o);
+      ASSERT_TRUE(s);
+      EXPECT_EQ(s->axis, a) << pn;
+      EXPECT_EQ(s->channel, ref->channel) << pn << " axis " << a;
+      EXPECT_NEAR(s->radius, ref->radius, 1e-4f * ref->radius) << pn << " axis " << a;
+    }
+  }
+  // The seed's values through the old signature.
+  EXPECT_EQ(axis_probability(0, ProbeAxes::mis), 0.25f);
+  EXPECT_EQ(axis_probability(2, ProbeAxes::mis), 0.5f);
+}
+
 TEST(SampleProbe, OneNumberIsReusedForAxisChannelLobeAndRadius) {
   RgbProfile p = test::three_lobe_profile();
   Frame f;
@@ -306,6 +344,28 @@ TEST_P(ProbeEstimators, AreaAndUnbiasedForEveryOption) {
       "[ variance ] %-10s  normal/mis axes = %7.3f   widest/mis lobes = %7.3f   (per probe, R f summed over "
       "channels)\n",
       s.name.c_str(), var[1][0] / var[0][0], var[0][1] / var[0][0]);
+}
+
+TEST_P(ProbeEstimators, AreaAndUnbiasedForOtherNormalProbabilities) {
+  RgbProfile p = test::three_lobe_profile();
+  float R = p.rmax();
+  Scene s = make_scene(GetParam(), R);
+  double area = s.shape->area_in_ball(s.xo, R);
+  std::array<MeanVar, 3> ref = reference(s, p, 1000000, 202);
+  uint64_t seed = 2000;
+  for (float pn : {0.75f, 0.2f})
+    for (MisHeuristic h : {MisHeuristic::balance, MisHeuristic::power}) {
+      ProbeOptions o;
+      o.normal_probability = pn;
+      o.heuristic = h;
+      std::string what = s.name + " p_n " + std::to_string(pn) + (h == MisHeuristic::power ? " power" : " balance");
+      Estimates e = run_probes(s, p, o, 300000, seed++);
+      EXPECT_TRUE(agrees(e.area, area, 0)) << what << ": E[sum 1/pdf] against the area " << area;
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_TRUE(agrees(e.all[c], ref[c].mean, ref[c].std_error())) << what << " hits=all channel " << c;
+        EXPECT_TRUE(agrees(e.one[c], ref[c].mean, ref[c].std_error())) << what << " hits=one channel " << c;
+      }
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, ProbeEstimators, ::testing::Values("plane", "sphere", "slab", "box_corner"),

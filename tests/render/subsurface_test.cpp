@@ -74,6 +74,7 @@ TEST(SubsurfaceFurnace, LambertSlabReturnsItsAlbedoForEverySamplingOption) {
     bool axes_mis, all_hits, lobes_mis, power;
     bool three_lobes;
     bool split = false;
+    float normal_probability = ProbeOptions::kSeedNormalProbability;
   };
   for (Case c :
        {Case{"default", true, true, true, false, false}, Case{"normal axis", false, true, true, false, false},
@@ -81,12 +82,15 @@ TEST(SubsurfaceFurnace, LambertSlabReturnsItsAlbedoForEverySamplingOption) {
         Case{"split axes, power, one hit", true, false, true, true, false, true},
         Case{"one hit", true, false, true, false, false}, Case{"power", true, true, true, true, false},
         Case{"3 lobes mis", true, true, true, false, true}, Case{"3 lobes widest", true, true, false, false, true},
-        Case{"3 lobes one hit", true, false, true, false, true}}) {
+        Case{"3 lobes one hit", true, false, true, false, true},
+        Case{"normal probability 3/4", true, true, true, false, false, false, 0.75f},
+        Case{"normal probability 3/4, one hit", true, false, true, false, false, false, 0.75f}}) {
     MaterialDesc m = subsurface_material();
     m.subsurface.options.axes = c.split ? ProbeAxes::split : c.axes_mis ? ProbeAxes::mis : ProbeAxes::normal;
     m.subsurface.options.hits = c.all_hits ? ProbeHits::all : ProbeHits::one;
     m.subsurface.options.lobes = c.lobes_mis ? LobeSampling::mis : LobeSampling::widest;
     m.subsurface.options.heuristic = c.power ? MisHeuristic::power : MisHeuristic::balance;
+    m.subsurface.options.normal_probability = c.normal_probability;
     if (c.three_lobes) {
       m.subsurface.lobes = {{LobeKind::gaussian, Rgb(0.5f), Rgb(0.02f)},
                             {LobeKind::gaussian, Rgb(0.3f), Rgb(0.1f)},

@@ -24,6 +24,10 @@ TEST(SubsurfaceKeys, DefaultsAndEveryKey) {
   EXPECT_FLOAT_EQ(m0.subsurface.albedo_blur, 0.5f);
   EXPECT_FALSE(m0.subsurface.coat);
   EXPECT_EQ(d.render.aovs, std::vector<std::string>{"sss"});
+  EXPECT_FLOAT_EQ(m0.subsurface.options.normal_probability, ProbeOptions::kSeedNormalProbability);
+  EXPECT_FLOAT_EQ(ProbeOptions::kSeedNormalProbability, 0.5f);  // King et al.'s u 1/4, v 1/4, n 1/2
+  Shot pn = test::parse(with_material(R"({"type": "subsurface", "probe_normal_probability": 0.75})"));
+  EXPECT_FLOAT_EQ(pn.materials[0].subsurface.options.normal_probability, 0.75f);
   Shot sp = test::parse(with_material(R"({"type": "subsurface", "probe_axes": "split"})"));
   EXPECT_EQ(sp.materials[0].subsurface.options.axes, ProbeAxes::split);
   Shot named = test::parse(with_material(R"({"type": "subsurface", "profile": "gaussian", "radius": [1, 0.4, 0.2]})"));
@@ -77,6 +81,10 @@ TEST(SubsurfaceKeys, Errors) {
       "/materials/skin/radius", "each lobe");
   test::expect_error(with_material(R"({"type": "subsurface", "albedo_blur": 1.5})"), "/materials/skin/albedo_blur",
                      "[0, 1]");
+  test::expect_error(with_material(R"({"type": "subsurface", "probe_normal_probability": 1})"),
+                     "/materials/skin/probe_normal_probability", "(0, 1)");
+  test::expect_error(with_material(R"({"type": "subsurface", "probe_normal_probability": 0})"),
+                     "/materials/skin/probe_normal_probability", "(0, 1)");
 }
 
 }  // namespace
