@@ -60,9 +60,18 @@ struct ProbeOptions {
   MisHeuristic heuristic = MisHeuristic::balance;
   ProbeHits hits = ProbeHits::all;
   /// `mis` only: probability of the normal axis; the two tangents share the rest equally.
-  /// King et al.'s 1/2 (u 1/4, v 1/4, n 1/2) by default; in (0, 1).
+  /// King et al.'s 1/2 (u 1/4, v 1/4, n 1/2) here; in (0, 1). Materials default to
+  /// kMaterialNormalProbability instead (SubsurfaceDesc).
   float normal_probability = kSeedNormalProbability;
   static constexpr float kSeedNormalProbability = 0.5f;
+  /// The subsurface material's default p_n, 3/4: measured better than the seed's 1/2 on
+  /// bench/cycles' head, static and moving (bench/cycles/RESULTS.md). Flat ground is most of
+  /// a smooth object, and there a normal probe carries 1 / p_n times the ideal weight while a
+  /// tangent probe finds almost nothing, so the per-sample variance falls by about 2x; steep
+  /// regions pay: their tangent probes, 1/8 each instead of 1/4, carry twice the weight. It also keeps
+  /// the normal probes' three channel intervals of u1 dyadic ([1/4, 1/2), [1/2, 3/4),
+  /// [3/4, 1)), so each channel's probes stay an exact (0,2)-net of the pixel's samples.
+  static constexpr float kMaterialNormalProbability = 0.75f;
 };
 
 /// Axis indices of the shading frame: 0 = s (King et al.'s u), 1 = t (v), 2 = n.

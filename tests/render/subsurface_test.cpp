@@ -74,7 +74,7 @@ TEST(SubsurfaceFurnace, LambertSlabReturnsItsAlbedoForEverySamplingOption) {
     bool axes_mis, all_hits, lobes_mis, power;
     bool three_lobes;
     bool split = false;
-    float normal_probability = ProbeOptions::kSeedNormalProbability;
+    float normal_probability = ProbeOptions::kMaterialNormalProbability;
   };
   for (Case c :
        {Case{"default", true, true, true, false, false}, Case{"normal axis", false, true, true, false, false},
@@ -83,8 +83,9 @@ TEST(SubsurfaceFurnace, LambertSlabReturnsItsAlbedoForEverySamplingOption) {
         Case{"one hit", true, false, true, false, false}, Case{"power", true, true, true, true, false},
         Case{"3 lobes mis", true, true, true, false, true}, Case{"3 lobes widest", true, true, false, false, true},
         Case{"3 lobes one hit", true, false, true, false, true},
-        Case{"normal probability 3/4", true, true, true, false, false, false, 0.75f},
-        Case{"normal probability 3/4, one hit", true, false, true, false, false, false, 0.75f}}) {
+        Case{"seed axes 1/4 1/4 1/2", true, true, true, false, false, false, ProbeOptions::kSeedNormalProbability},
+        Case{"seed axes, one hit", true, false, true, false, false, false, ProbeOptions::kSeedNormalProbability},
+        Case{"seed axes, power", true, true, true, true, false, false, ProbeOptions::kSeedNormalProbability}}) {
     MaterialDesc m = subsurface_material();
     m.subsurface.options.axes = c.split ? ProbeAxes::split : c.axes_mis ? ProbeAxes::mis : ProbeAxes::normal;
     m.subsurface.options.hits = c.all_hits ? ProbeHits::all : ProbeHits::one;
@@ -124,6 +125,7 @@ TEST(SubsurfaceFurnace, SplitAxesAgreeWithTheSeedsAxisMisOnACurvedMesh) {
     MaterialDesc m = subsurface_material();
     m.subsurface.set_single(LobeKind::burley, Rgb(0.3f));
     if (split) m.subsurface.options.axes = ProbeAxes::split;
+    m.subsurface.options.normal_probability = ProbeOptions::kSeedNormalProbability;
     auto s = test::empty_scene(24, 24, 32, 14, {0, 0, 6});
     s->settings.seed = seed;
     s->settings.max_depth = 2;

@@ -24,10 +24,10 @@ TEST(SubsurfaceKeys, DefaultsAndEveryKey) {
   EXPECT_FLOAT_EQ(m0.subsurface.albedo_blur, 0.5f);
   EXPECT_FALSE(m0.subsurface.coat);
   EXPECT_EQ(d.render.aovs, std::vector<std::string>{"sss"});
-  EXPECT_FLOAT_EQ(m0.subsurface.options.normal_probability, ProbeOptions::kSeedNormalProbability);
+  EXPECT_FLOAT_EQ(m0.subsurface.options.normal_probability, 0.75f);
   EXPECT_FLOAT_EQ(ProbeOptions::kSeedNormalProbability, 0.5f);  // King et al.'s u 1/4, v 1/4, n 1/2
-  Shot pn = test::parse(with_material(R"({"type": "subsurface", "probe_normal_probability": 0.75})"));
-  EXPECT_FLOAT_EQ(pn.materials[0].subsurface.options.normal_probability, 0.75f);
+  Shot pn = test::parse(with_material(R"({"type": "subsurface", "probe_normal_probability": 0.5})"));
+  EXPECT_FLOAT_EQ(pn.materials[0].subsurface.options.normal_probability, 0.5f);
   Shot sp = test::parse(with_material(R"({"type": "subsurface", "probe_axes": "split"})"));
   EXPECT_EQ(sp.materials[0].subsurface.options.axes, ProbeAxes::split);
   Shot named = test::parse(with_material(R"({"type": "subsurface", "profile": "gaussian", "radius": [1, 0.4, 0.2]})"));
