@@ -628,11 +628,11 @@ int run(const Options& o) {
   std::printf("  profile Rmax %.4f; channel d or rmax:", prof.rmax());
   for (int c = 0; c < 3; ++c)
     if (prof.active(c)) std::printf(" %c %.5f", "RGB"[c], prof.channels[size_t(c)].lobes[0].lobe.parameter());
-  std::printf("; %zu lights; probe axes %s, hits %s\n", scene->lights.size(),
+  std::printf("; %zu lights; probe axes %s (p_n %.3g), hits %s\n", scene->lights.size(),
               opt.axes == ProbeAxes::mis     ? "mis"
               : opt.axes == ProbeAxes::split ? "split"
                                              : "normal",
-              opt.hits == ProbeHits::all ? "all" : "one");
+              axis_probability(2, opt), opt.hits == ProbeHits::all ? "all" : "one");
 
   std::vector<PixelResult> results(pix.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, pix.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
