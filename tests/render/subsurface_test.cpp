@@ -74,6 +74,7 @@ TEST(SubsurfaceFurnace, LambertSlabReturnsItsAlbedoForEverySamplingOption) {
     bool axes_mis, all_hits, lobes_mis, power;
     bool three_lobes;
     bool split = false;
+    float normal_probability = ProbeOptions::kMaterialNormalProbability;
   };
   for (Case c :
        {Case{"default", true, true, true, false, false}, Case{"normal axis", false, true, true, false, false},
@@ -81,12 +82,16 @@ TEST(SubsurfaceFurnace, LambertSlabReturnsItsAlbedoForEverySamplingOption) {
         Case{"split axes, power, one hit", true, false, true, true, false, true},
         Case{"one hit", true, false, true, false, false}, Case{"power", true, true, true, true, false},
         Case{"3 lobes mis", true, true, true, false, true}, Case{"3 lobes widest", true, true, false, false, true},
-        Case{"3 lobes one hit", true, false, true, false, true}}) {
+        Case{"3 lobes one hit", true, false, true, false, true},
+        Case{"seed axes 1/4 1/4 1/2", true, true, true, false, false, false, ProbeOptions::kSeedNormalProbability},
+        Case{"seed axes, one hit", true, false, true, false, false, false, ProbeOptions::kSeedNormalProbability},
+        Case{"seed axes, power", true, true, true, true, false, false, ProbeOptions::kSeedNormalProbability}}) {
     MaterialDesc m = subsurface_material();
     m.subsurface.options.axes = c.split ? ProbeAxes::split : c.axes_mis ? ProbeAxes::mis : ProbeAxes::normal;
     m.subsurface.options.hits = c.all_hits ? ProbeHits::all : ProbeHits::one;
     m.subsurface.options.lobes = c.lobes_mis ? LobeSampling::mis : LobeSampling::widest;
     m.subsurface.options.heuristic = c.power ? MisHeuristic::power : MisHeuristic::balance;
+    m.subsurface.options.normal_probability = c.normal_probability;
     if (c.three_lobes) {
       m.subsurface.lobes = {{LobeKind::gaussian, Rgb(0.5f), Rgb(0.02f)},
                             {LobeKind::gaussian, Rgb(0.3f), Rgb(0.1f)},
@@ -120,6 +125,7 @@ TEST(SubsurfaceFurnace, SplitAxesAgreeWithTheSeedsAxisMisOnACurvedMesh) {
     MaterialDesc m = subsurface_material();
     m.subsurface.set_single(LobeKind::burley, Rgb(0.3f));
     if (split) m.subsurface.options.axes = ProbeAxes::split;
+    m.subsurface.options.normal_probability = ProbeOptions::kSeedNormalProbability;
     auto s = test::empty_scene(24, 24, 32, 14, {0, 0, 6});
     s->settings.seed = seed;
     s->settings.max_depth = 2;
