@@ -7,3 +7,7 @@ add_executable(bench_motion motion_bench.cpp)
 target_link_libraries(bench_motion PRIVATE dermis_render dermis_scene dermis_io)
 add_executable(bench_bssrdf bssrdf_bench.cpp)
 target_link_libraries(bench_bssrdf PRIVATE dermis_render embree)
+# The subsurface reference estimator against the probes (scenes shared with tests/render).
+add_executable(bench_sss_reference sss_reference_bench.cpp ${CMAKE_SOURCE_DIR}/tests/render/sss_shapes.cpp
+                                   ${CMAKE_SOURCE_DIR}/tests/render/test_scenes.cpp)
+target_link_libraries(bench_sss_reference PRIVATE dermis_render)

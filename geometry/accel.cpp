@@ -393,6 +393,98 @@ Vec3 Accel::position_at(const Hit& hit, float time) const {
   return q;
 }
 
+// Triangles of a subsurface set near a point (the subsurface reference estimator's
+// candidates): an Embree point query visits every primitive of the set's probe scene whose
+// bounds meet the query sphere at the query's time; each is then tested exactly in world
+// space at that time.
+
+namespace {
+
+Vec3 closest_point_on_segment(Vec3 p, Vec3 a, Vec3 b) {
+  Vec3 ab = b - a;
+  float l2 = dot(ab, ab);
+  float t = l2 > 0 ? std::clamp(dot(p - a, ab) / l2, 0.0f, 1.0f) : 0.0f;
+  return a + ab * t;
+}
+
+/// World-space corners of an object's triangle at `time` (the instance's TRS interpolated
+/// as Accel::surface does).
+void world_corners(const Object& o, uint32_t prim, float time, Vec3 p[3]) {
+  corners_at(o.mesh, prim, time, p);
+  if (o.steps.empty()) return;
+  Transform xf = interpolate_steps(o.steps, time).transform();
+  for (int k = 0; k < 3; ++k) p[k] = xf.point(p[k]);
+}
+
+struct NearQuery {
+  const std::vector<Object>* objects;
+  Vec3 center;
+  float radius;
+  float time;
+  std::vector<SetTriangle>* out;
+};
+
+bool collect_near(RTCPointQueryFunctionArguments* args) {
+  auto* q = static_cast<NearQuery*>(args->userPtr);
+  // Inside an instance the geometry id is the child scene's (0); the object is the instance.
+  unsigned object = args->context->instStackSize > 0 ? args->context->instID[0] : args->geomID;
+  if (object >= q->objects->size()) return false;
+  SetTriangle t;
+  t.object = object;
+  t.prim = args->primID;
+  world_corners((*q->objects)[object], t.prim, q->time, t.p);
+  t.distance = length(closest_point_on_triangle(q->center, t.p[0], t.p[1], t.p[2]) - q->center);
+  if (t.distance <= q->radius) q->out->push_back(t);
+  return false;  // the query radius is left as it is
+}
+
+}  // namespace
+
+Vec3 closest_point_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
+  Vec3 n = cross(b - a, c - a);
+  float n2 = dot(n, n);
+  if (n2 > 0 && std::isfinite(n2)) {
+    // The projection onto the plane, if it lies inside the triangle (all three sub-triangle
+    // areas, signed along n, non-negative).
+    Vec3 q = p - n * (dot(p - a, n) / n2);
+    if (dot(cross(b - a, q - a), n) >= 0 && dot(cross(c - b, q - b), n) >= 0 && dot(cross(a - c, q - c), n) >= 0)
+      return q;
+  }
+  // Otherwise the nearest point lies on an edge.
+  Vec3 best = closest_point_on_segment(p, a, b);
+  for (Vec3 e : {closest_point_on_segment(p, b, c), closest_point_on_segment(p, c, a)})
+    if (length_squared(e - p) < length_squared(best - p)) best = e;
+  return best;
+}
+
+void Accel::set_triangles_near(uint32_t set, Vec3 center, float radius, float time,
+                               std::vector<SetTriangle>& out) const {
+  out.clear();
+  if (set >= impl_->probe_scenes.size() || !impl_->probe_scenes[set] || !(radius >= 0)) return;
+  NearQuery nq{&impl_->objects, center, radius, std::clamp(time, 0.0f, 1.0f), &out};
+  RTCPointQuery q;
+  q.x = center.x;
+  q.y = center.y;
+  q.z = center.z;
+  // why: Embree culls with its own interpolation of instance motion; a slightly larger
+  // query keeps a triangle that touches the sphere by a rounding error, and the exact test
+  // above decides.
+  q.radius = radius * (1 + 1e-3f) + 1e-6f;
+  q.time = nq.time;
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  rtcPointQuery(impl_->probe_scenes[set], &q, &ctx, collect_near, &nq);
+  // Determinism: Embree visits primitives in traversal order, and a primitive referenced
+  // by two leaves would be visited twice.
+  std::sort(out.begin(), out.end(), [](const SetTriangle& a, const SetTriangle& b) {
+    return a.object != b.object ? a.object < b.object : a.prim < b.prim;
+  });
+  out.erase(
+      std::unique(out.begin(), out.end(),
+                  [](const SetTriangle& a, const SetTriangle& b) { return a.object == b.object && a.prim == b.prim; }),
+      out.end());
+}
+
 const TriangleMesh& Accel::mesh(uint32_t id) const {
   DERMIS_CHECK(id < impl_->objects.size());
   return impl_->objects[id].mesh;

@@ -40,6 +40,19 @@ struct SurfacePoint {
   bool has_uv_derivatives = false;
 };
 
+/// A triangle of a subsurface set at one time: its object and primitive and its corners in
+/// world space at that time (Accel::set_triangles_near).
+struct SetTriangle {
+  uint32_t object = 0;
+  uint32_t prim = 0;
+  Vec3 p[3];
+  float distance = 0;  ///< from the query's centre to the triangle's nearest point
+};
+
+/// The point of triangle (a, b, c) nearest to p (a degenerate triangle is treated as its
+/// three edges).
+Vec3 closest_point_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c);
+
 /// One traced ray, for replaying a render's rays elsewhere (the ray-rate benchmark).
 struct RayRecord {
   Ray ray;
@@ -68,6 +81,12 @@ class Accel {
   /// its time, sorted by distance (then object and primitive, for determinism), with the
   /// duplicates of a crossing reported on two triangles of a shared edge removed.
   void probe(uint32_t set, const Ray& segment, std::vector<Hit>& hits) const;
+  /// Every triangle of subsurface set `set` that comes within `radius` of `center` at time
+  /// `time` (its closest point at most `radius` away), with its world-space corners at that
+  /// time, sorted by object and primitive (for determinism). Found by an Embree point query
+  /// on the set's probe scene at that time (rigid instances included), each candidate
+  /// then tested exactly. `out` is cleared first.
+  void set_triangles_near(uint32_t set, Vec3 center, float radius, float time, std::vector<SetTriangle>& out) const;
   std::optional<Hit> intersect(const Ray& ray) const;
   bool occluded(const Ray& ray) const;
   SurfacePoint surface(const Hit& hit, const Ray& ray) const;

@@ -19,6 +19,7 @@
 #include "shading/bssrdf/fresnel_boundary.h"
 #include "shading/bssrdf/probe.h"
 #include "shading/bssrdf/profile.h"
+#include "shading/bssrdf/reference.h"
 #include "shading/material/shading_point.h"
 #include "shading/material/texture.h"
 
@@ -42,6 +43,20 @@ struct SubsurfaceParams {
   /// so a constant albedo renders the same for every b.
   float albedo_blur = 0.5f;
   uint32_t set = 0;  ///< subsurface set: which probe scene the probes are traced against
+  /// Disk probes, or the area-sampling reference (shading/bssrdf/reference.h; validation).
+  SubsurfaceEstimator estimator = SubsurfaceEstimator::probe;
+  int reference_samples = kDefaultReferenceSamples;  ///< reference: entry points per shading point
+  /// Switches for tests only, never set from a shot file.
+  struct TestSwitches {
+    /// Probe estimator: multiply each hit's weight by r / r_disk (3D distance over the
+    /// generating probe's disk radius), i.e. drop the r_disk / r factor that converts the
+    /// radial densities of the profile and the disk into area densities, as Cycles' disk
+    /// BSSRDF does (R(r) / pdf(r_disk), both radial). Biased wherever the surface curves
+    /// within the profile's radius: the negative control of the reference tests.
+    bool radial_disk_weight = false;
+    /// Reference estimator: triangles chosen by area alone (g = 1).
+    bool reference_area_only = false;
+  } test;
 };
 
 struct Material {

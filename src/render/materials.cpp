@@ -53,6 +53,8 @@ Material make_material(const MaterialDesc& d, uint32_t set, const TextureLoader&
     p.diffuse_depth = s.diffuse_depth;
     p.albedo_blur = s.albedo_blur;
     p.set = set;
+    p.estimator = s.estimator;
+    p.reference_samples = s.reference_samples;
   }
   m.finalize();
   return m;

@@ -9,6 +9,8 @@
 #include "src/render/direct_light.h"
 #include "src/render/hit_point.h"
 #include "src/render/render_scene.h"
+#include "src/render/subsurface_hits.h"
+#include "src/render/subsurface_reference.h"
 
 namespace dermis {
 
@@ -32,25 +34,6 @@ struct CoatLobe {
     return Rgb(fresnel_dielectric(dot(wo, h), ior) * ggx.D(h) * ggx.G2(wo, wi) / (4 * wo.z * wi.z));
   }
   float pdf(Vec3 wo, Vec3 wi) const { return ggx.reflection_pdf(wo, wi); }
-};
-
-/// One probe hit: its shading point (its own object), its material and the weight
-/// A(xo, xi) R(r) / pdf of the estimate.
-struct ProbeHit {
-  ShadingPoint sp;
-  const Material* material;
-  Rgb weight;
-};
-
-/// What every probe of one shading point shares.
-struct ProbeContext {
-  const RenderScene& s;
-  const Material& m;  ///< xo's material: profile, radius, options
-  const ShadingPoint& xo;
-  Frame frame;         ///< xo's smooth-normal frame: the probe disks' axes
-  RgbProfile profile;  ///< at xo
-  Rgb albedo;          ///< A(xo)
-  float cone_width;    ///< xo's footprint, for the hits' texture lookups
 };
 
 /// Probability of taking the coat's specular branch: its reflectance at this angle,
@@ -100,6 +83,7 @@ void trace_probe(const ProbeContext& c, const ProbeSegment& seg, std::vector<Pro
     // why: probe scenes hold only subsurface objects of the set; anything else is a bug.
     if (!mi.is_subsurface()) continue;
     float w = probe_hit_weight(c.xo.p, c.frame, c.profile, seg, sp.p, sp.ng, c.m.subsurface.options);
+    if (c.m.subsurface.test.radial_disk_weight) w *= radial_disk_factor(c.xo.p, sp.p, seg);
     if (!(w > 0)) continue;
     Rgb a_i = mi.albedo_at(sp.texture());
     Rgb weight = c.m.blended_albedo(c.albedo, a_i) * c.profile.shape(length(c.xo.p - sp.p)) * w;
@@ -147,7 +131,10 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   Rgb albedo = m.albedo_at(ctx);
   ProbeContext c{s, m, xo, Frame::from_normal_tangent(xo.ns, xo.dpdu), m.profile_at(ctx, albedo), albedo, cone_width};
   static thread_local std::vector<ProbeHit> hits;
-  sample_probes(c, bs, hits, rays);
+  if (m.subsurface.estimator == SubsurfaceEstimator::reference)
+    sample_reference_hits(c, bs, hits);
+  else
+    sample_probes(c, bs, hits, rays);
   if (hits.empty()) return out;
 
   // One hit by a weighted reservoir (probability divided out), or all of them.

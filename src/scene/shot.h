@@ -14,6 +14,7 @@
 #include "shading/bssrdf/fresnel_boundary.h"
 #include "shading/bssrdf/probe.h"
 #include "shading/bssrdf/profile.h"
+#include "shading/bssrdf/reference.h"
 #include "src/core/animation.h"
 #include "src/core/rgb.h"
 #include "src/core/transform.h"
@@ -136,6 +137,10 @@ struct SubsurfaceDesc {
   int diffuse_depth = 4;     ///< bounces after which the BSSRDF becomes a diffuse lobe
   float albedo_blur = 0.5f;  ///< albedo = A(xo)^(1-b) A(xi)^b, b in [0, 1]
   std::string set;           ///< subsurface set name; empty = the material's name
+  /// `estimator`: disk probes, or the area-sampling reference (validation only), with
+  /// `reference_samples` entry points per shading point.
+  SubsurfaceEstimator estimator = SubsurfaceEstimator::probe;
+  int reference_samples = kDefaultReferenceSamples;
 
   /// A single-lobe profile of `kind` with per-channel `radius` (the named profiles).
   void set_single(LobeKind kind, Rgb radius) { lobes = {ProfileLobeDesc{kind, Rgb(1), radius}}; }

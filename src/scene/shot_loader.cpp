@@ -38,9 +38,9 @@ const std::vector<std::vector<std::string>> kLightTypeKeys = {
     {"corner", "edge_u", "edge_v", "two_sided"}, {"center", "radius"}, {"direction", "angle"}, {"map", "rotation"}};
 const std::vector<std::string> kMaterialTypes = {"diffuse", "coated_diffuse", "subsurface"};
 const std::vector<std::string> kSubsurfaceKeys = {
-    "type",          "albedo",   "radius",      "scale",      "profile",       "ior",
-    "coat",          "boundary", "probe_axes",  "probe_hits", "lobe_sampling", "mis",
-    "diffuse_depth", "sss_set",  "albedo_blur", "bump",       "bump_scale"};
+    "type",       "albedo",     "radius",           "scale", "profile",       "ior",     "coat",        "boundary",
+    "probe_axes", "probe_hits", "lobe_sampling",    "mis",   "diffuse_depth", "sss_set", "albedo_blur", "bump",
+    "bump_scale", "estimator",  "reference_samples"};
 const std::vector<std::string> kTextureKeys = {"texture", "colorspace", "wrap"};
 const std::vector<std::string> kWrapModes = {"periodic", "clamp", "black", "mirror"};
 const std::vector<std::string> kObjectKeys = {"name",      "mesh",           "material", "transform",
@@ -689,6 +689,11 @@ void ShotParser::parse_subsurface(const Json& j, const std::string& p, MaterialD
   opt(j, p, "albedo_blur",
       [&](const Json& v, const std::string& k) { r_.read_float(v, k, ss.albedo_blur, Range::closed(0, 1)); });
   opt(j, p, "sss_set", [&](const Json& v, const std::string& k) { r_.read_string(v, k, ss.set); });
+  choice("estimator", {"probe", "reference"}, "subsurface estimator",
+         [&](int t) { ss.estimator = SubsurfaceEstimator(t); });
+  opt(j, p, "reference_samples", [&](const Json& v, const std::string& k) {
+    r_.read_int(v, k, ss.reference_samples, Range::closed(1, kMaxReferenceSamples));
+  });
 }
 
 void ShotParser::parse_profile_lobes(const Json& j, const std::string& p, SubsurfaceDesc& ss) {

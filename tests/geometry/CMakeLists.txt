@@ -1,1 +1,1 @@
-dermis_add_test(NAME geometry_test SOURCES obj_reader_test.cpp accel_test.cpp probe_motion_test.cpp LIBS dermis_geometry)
+dermis_add_test(NAME geometry_test SOURCES obj_reader_test.cpp accel_test.cpp probe_motion_test.cpp set_triangles_test.cpp LIBS dermis_geometry)

@@ -1,1 +1,1 @@
-dermis_add_test(NAME render_test SOURCES furnace_test.cpp motion_test.cpp motion_subsurface_test.cpp subsurface_test.cpp subdiv_render_test.cpp direct_light_test.cpp determinism_test.cpp camera_test.cpp test_scenes.cpp LIBS dermis_render)
+dermis_add_test(NAME render_test SOURCES furnace_test.cpp motion_test.cpp motion_subsurface_test.cpp subsurface_test.cpp subdiv_render_test.cpp direct_light_test.cpp determinism_test.cpp camera_test.cpp test_scenes.cpp sss_shapes.cpp subsurface_reference_test.cpp LIBS dermis_render)

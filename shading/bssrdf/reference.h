@@ -1,0 +1,47 @@
+#pragma once
+/// The reference estimator of the subsurface integral: a validation tool, slow and simple,
+/// that shares nothing with disk probing (A. King, C. Kulla, A. Conty, M. Fajardo, "BSSRDF
+/// Importance Sampling", SIGGRAPH 2013) except the BSSRDF it integrates, so that images made
+/// by probes can be checked against it on any shape.
+///
+/// At a shading point xo the subsurface integral of one channel is
+///   I = integral over S of A(xo, xi) R(|xo - xi|) L(xi) dA(xi),
+/// S being the surfaces of xo's subsurface set inside the sphere of radius Rmax around xo
+/// (RgbProfile::rmax(), the region the probes cover) at the ray's time, L the light leaving
+/// through the exit lobe at xi. The reference draws N points xi_k from the area density
+///   p(x) = g_j / sum_i a_i g_i   for x on triangle j,
+/// over the triangles i of the set that come within Rmax of xo (area a_i at the ray's time):
+/// triangle j is chosen with probability a_j g_j / sum_i a_i g_i, then a point uniformly on
+/// it, and I ~ (1/N) sum_k A R L / p(xi_k). Any g_i > 0 gives an unbiased estimate, since p
+/// is positive wherever the integrand can be (g = 1 is plain area sampling; points of a
+/// chosen triangle outside the sphere contribute 0). The default g_i is
+/// reference_triangle_weight: the profile's largest value on the triangle, which puts the
+/// samples where R is large without changing what is estimated.
+
+#include "shading/bssrdf/profile.h"
+
+namespace dermis {
+
+/// How the integrator estimates the subsurface integral: disk probes (the renderer's
+/// estimator) or the area-sampling reference above (validation only: orders of magnitude
+/// slower for the same noise).
+enum class SubsurfaceEstimator { probe, reference };
+
+/// Default number of reference samples per shading point.
+inline constexpr int kDefaultReferenceSamples = 16;
+/// Most reference samples per shading point (the shot format's bound).
+inline constexpr int kMaxReferenceSamples = 65536;
+
+/// The weight g of a triangle whose nearest point lies at `distance` from xo: the sum over
+/// the active channels c of channels[c].eval(max(distance, e_c)) (1/length^2), with
+/// e_c = kReferenceNearClamp times the channel's smallest lobe radius. Every lobe kind is
+/// non-increasing in r, so for distance >= e_c this bounds the channel's shape on the
+/// triangle. Why the clamp: Burley's 1/r singularity at xo would otherwise send nearly
+/// every sample to the triangle under xo. 0 when no channel reaches `distance`.
+float reference_triangle_weight(const RgbProfile& profile, float distance);
+
+/// The fraction of a lobe's radius below which reference_triangle_weight stops growing
+/// (about one Burley shape length d, a fifth of a Gaussian's standard deviation).
+inline constexpr float kReferenceNearClamp = 0.05f;
+
+}  // namespace dermis

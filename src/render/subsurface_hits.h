@@ -1,0 +1,37 @@
+#pragma once
+/// What the subsurface estimators hand to the shared shading of the integrator
+/// (src/render/subsurface.cpp): the entry points found around a shading point, each with
+/// its own shading point and material and the weight of its estimate. The disk-probe
+/// estimator (subsurface.cpp) and the area-sampling reference (subsurface_reference.h)
+/// both produce this list; boundary terms, albedo blend, bump, next-event estimation and
+/// the path's continuation are then the same code for both.
+
+#include <vector>
+
+#include "shading/material/material.h"
+#include "src/core/frame.h"
+
+namespace dermis {
+
+struct RenderScene;
+
+/// One probe hit: its shading point (its own object), its material and the weight
+/// A(xo, xi) R(r) / pdf of the estimate.
+struct ProbeHit {
+  ShadingPoint sp;
+  const Material* material;
+  Rgb weight;
+};
+
+/// What every probe of one shading point shares.
+struct ProbeContext {
+  const RenderScene& s;
+  const Material& m;  ///< xo's material: profile, radius, options
+  const ShadingPoint& xo;
+  Frame frame;         ///< xo's smooth-normal frame: the probe disks' axes
+  RgbProfile profile;  ///< at xo
+  Rgb albedo;          ///< A(xo)
+  float cone_width;    ///< xo's footprint, for the hits' texture lookups
+};
+
+}  // namespace dermis
