@@ -8,7 +8,9 @@
 //    factor dropped), as a z-score of its mean difference from the reference.
 //
 //   bench_sss_reference [--res N] [--spp N] [--ref-spp N] [--ref-samples N] [--threads N]
-//                       [--motion still|rigid|deforming] [--shape NAME]
+//                       [--motion still|rigid|deforming] [--shape NAME] [--area-only]
+// --area-only adds the reference with triangles chosen by area alone (its efficiency relative
+// to the default reference in the efficiency column).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +26,7 @@ namespace {
 
 struct Args {
   int res = 32, spp = 64, ref_spp = 16, ref_samples = 64, threads = 0;
+  bool area_only = false;  ///< also the reference by area alone
   SssMotion motion = SssMotion::still;
   std::string shape;
 };
@@ -118,6 +121,10 @@ double z_score(const Run& p, const Run& r, int c) {
 bool parse(int argc, char** argv, Args& a) {
   for (int i = 1; i < argc; ++i) {
     std::string k = argv[i];
+    if (k == "--area-only") {
+      a.area_only = true;
+      continue;
+    }
     auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
     const char* v = next();
     if (!v) return false;
@@ -157,10 +164,10 @@ int main(int argc, char** argv) {
   if (!parse(argc, argv, args)) {
     std::fprintf(stderr,
                  "usage: bench_sss_reference [--res N] [--spp N] [--ref-spp N] [--ref-samples N] [--threads N]\n"
-                 "                           [--motion still|rigid|deforming] [--shape NAME]\n");
+                 "                           [--motion still|rigid|deforming] [--shape NAME] [--area-only]\n");
     return 2;
   }
-  std::printf("%dx%d pixels, probe %d spp, reference %d spp x %d samples (probe_hits one), motion %s\n", args.res,
+  std::printf("%dx%d pixels, probe %d spp, reference %d spp x %d samples (probe_hits all), motion %s\n", args.res,
               args.res, args.spp, args.ref_spp, args.ref_samples, motion_name(args.motion));
   std::printf("%-13s %-12s %-20s %-20s %-20s %10s %9s\n", "shape", "option", "ratio R +- se", "ratio G +- se",
               "ratio B +- se", "efficiency", "seconds");
@@ -178,12 +185,25 @@ int main(int argc, char** argv) {
     if (!args.shape.empty() && args.shape != shape_name(shape)) continue;
     SssVariant ref;
     ref.estimator = SubsurfaceEstimator::reference;
-    ref.hits = ProbeHits::one;
+    ref.hits = ProbeHits::all;
     ref.reference_samples = args.ref_samples;
     Run r = run(shape, ref, args, args.ref_spp);
     double ref_cost = pixel_variance(r) * r.seconds;
     std::printf("%-13s %-12s %-20s %-20s %-20s %10s %9.3f\n", shape_name(shape), "reference", "", "", "", "1",
                 r.seconds);
+    if (args.area_only) {
+      // The same reference with triangles chosen by area alone (g = 1).
+      SssVariant area = ref;
+      area.reference_area_only = true;
+      Run a = run(shape, area, args, args.ref_spp);
+      char cols[3][32];
+      for (int c = 0; c < 3; ++c) {
+        Ratio q = mean_ratio(a, r, c);
+        std::snprintf(cols[c], sizeof cols[c], "%.4f +- %.4f", q.ratio, q.se);
+      }
+      std::printf("%-13s %-12s %-20s %-20s %-20s %10.4f %9.3f\n", shape_name(shape), "ref(area)", cols[0], cols[1],
+                  cols[2], ref_cost / (pixel_variance(a) * a.seconds), a.seconds);
+    }
     for (const Option& o : options) {
       SssVariant v;
       v.axes = o.axes;

@@ -400,28 +400,16 @@ Vec3 Accel::position_at(const Hit& hit, float time) const {
 
 namespace {
 
-Vec3 closest_point_on_segment(Vec3 p, Vec3 a, Vec3 b) {
-  Vec3 ab = b - a;
-  float l2 = dot(ab, ab);
-  float t = l2 > 0 ? std::clamp(dot(p - a, ab) / l2, 0.0f, 1.0f) : 0.0f;
-  return a + ab * t;
-}
-
-/// World-space corners of an object's triangle at `time` (the instance's TRS interpolated
-/// as Accel::surface does).
-void world_corners(const Object& o, uint32_t prim, float time, Vec3 p[3]) {
-  corners_at(o.mesh, prim, time, p);
-  if (o.steps.empty()) return;
-  Transform xf = interpolate_steps(o.steps, time).transform();
-  for (int k = 0; k < 3; ++k) p[k] = xf.point(p[k]);
-}
-
 struct NearQuery {
   const std::vector<Object>* objects;
   Vec3 center;
   float radius;
   float time;
   std::vector<SetTriangle>* out;
+  // The last instanced object's transform at `time` (the instance's TRS interpolated as
+  // Accel::surface does), computed once per object rather than per triangle.
+  unsigned cached = ~0u;
+  Transform xf;
 };
 
 bool collect_near(RTCPointQueryFunctionArguments* args) {
@@ -432,7 +420,15 @@ bool collect_near(RTCPointQueryFunctionArguments* args) {
   SetTriangle t;
   t.object = object;
   t.prim = args->primID;
-  world_corners((*q->objects)[object], t.prim, q->time, t.p);
+  const Object& o = (*q->objects)[object];
+  corners_at(o.mesh, t.prim, q->time, t.p);
+  if (!o.steps.empty()) {
+    if (q->cached != object) {
+      q->xf = interpolate_steps(o.steps, q->time).transform();
+      q->cached = object;
+    }
+    for (Vec3& c : t.p) c = q->xf.point(c);
+  }
   t.distance = length(closest_point_on_triangle(q->center, t.p[0], t.p[1], t.p[2]) - q->center);
   if (t.distance <= q->radius) q->out->push_back(t);
   return false;  // the query radius is left as it is
@@ -441,18 +437,38 @@ bool collect_near(RTCPointQueryFunctionArguments* args) {
 }  // namespace
 
 Vec3 closest_point_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
-  Vec3 n = cross(b - a, c - a);
-  float n2 = dot(n, n);
-  if (n2 > 0 && std::isfinite(n2)) {
-    // The projection onto the plane, if it lies inside the triangle (all three sub-triangle
-    // areas, signed along n, non-negative).
-    Vec3 q = p - n * (dot(p - a, n) / n2);
-    if (dot(cross(b - a, q - a), n) >= 0 && dot(cross(c - b, q - b), n) >= 0 && dot(cross(a - c, q - c), n) >= 0)
-      return q;
-  }
-  // Otherwise the nearest point lies on an edge.
-  Vec3 best = closest_point_on_segment(p, a, b);
-  for (Vec3 e : {closest_point_on_segment(p, b, c), closest_point_on_segment(p, c, a)})
+  // Which Voronoi region of the triangle p lies in, from the dot products of p with the
+  // edges: a vertex region, an edge region, else the face (C. Ericson, "Real-Time Collision
+  // Detection", 2005, sec. 5.1.5).
+  auto by_regions = [&]() -> Vec3 {
+    Vec3 ab = b - a, ac = c - a, ap = p - a;
+    float d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return a;
+    Vec3 bp = p - b;
+    float d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return b;
+    float vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+    Vec3 cp = p - c;
+    float d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return c;
+    float vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+    float va = d3 * d6 - d5 * d4;
+    if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    float sum = va + vb + vc;
+    return a + ab * (vb / sum) + ac * (vc / sum);
+  };
+  Vec3 q = by_regions();
+  if (is_finite(q)) return q;
+  // A degenerate triangle (0 / 0 above): the nearest point of its three edges.
+  auto on_segment = [&](Vec3 s0, Vec3 s1) {
+    Vec3 e = s1 - s0;
+    float l2 = dot(e, e);
+    return s0 + e * (l2 > 0 ? std::clamp(dot(p - s0, e) / l2, 0.0f, 1.0f) : 0.0f);
+  };
+  Vec3 best = on_segment(a, b);
+  for (Vec3 e : {on_segment(b, c), on_segment(c, a)})
     if (length_squared(e - p) < length_squared(best - p)) best = e;
   return best;
 }
@@ -475,14 +491,16 @@ void Accel::set_triangles_near(uint32_t set, Vec3 center, float radius, float ti
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(impl_->probe_scenes[set], &q, &ctx, collect_near, &nq);
   // Determinism: Embree visits primitives in traversal order, and a primitive referenced
-  // by two leaves would be visited twice.
-  std::sort(out.begin(), out.end(), [](const SetTriangle& a, const SetTriangle& b) {
-    return a.object != b.object ? a.object < b.object : a.prim < b.prim;
-  });
-  out.erase(
-      std::unique(out.begin(), out.end(),
-                  [](const SetTriangle& a, const SetTriangle& b) { return a.object == b.object && a.prim == b.prim; }),
-      out.end());
+  // by two leaves would be visited twice. Sorted by a (object, prim) key with the index.
+  static thread_local std::vector<std::pair<uint64_t, uint32_t>> keys;
+  static thread_local std::vector<SetTriangle> sorted;
+  keys.clear();
+  for (size_t i = 0; i < out.size(); ++i) keys.push_back({uint64_t(out[i].object) << 32 | out[i].prim, uint32_t(i)});
+  std::sort(keys.begin(), keys.end());
+  sorted.clear();
+  for (size_t i = 0; i < keys.size(); ++i)
+    if (i == 0 || keys[i].first != keys[i - 1].first) sorted.push_back(out[keys[i].second]);
+  out.swap(sorted);
 }
 
 const TriangleMesh& Accel::mesh(uint32_t id) const {

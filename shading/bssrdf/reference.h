@@ -15,7 +15,7 @@
 /// it, and I ~ (1/N) sum_k A R L / p(xi_k). Any g_i > 0 gives an unbiased estimate, since p
 /// is positive wherever the integrand can be (g = 1 is plain area sampling; points of a
 /// chosen triangle outside the sphere contribute 0). The default g_i is
-/// reference_triangle_weight: the profile's largest value on the triangle, which puts the
+/// ReferenceTriangleWeight: the profile's largest value on the triangle, which puts the
 /// samples where R is large without changing what is estimated.
 
 #include "shading/bssrdf/profile.h"
@@ -32,16 +32,29 @@ inline constexpr int kDefaultReferenceSamples = 16;
 /// Most reference samples per shading point (the shot format's bound).
 inline constexpr int kMaxReferenceSamples = 65536;
 
-/// The weight g of a triangle whose nearest point lies at `distance` from xo: the sum over
-/// the active channels c of channels[c].eval(max(distance, e_c)) (1/length^2), with
-/// e_c = kReferenceNearClamp times the channel's smallest lobe radius. Every lobe kind is
-/// non-increasing in r, so for distance >= e_c this bounds the channel's shape on the
-/// triangle. Why the clamp: Burley's 1/r singularity at xo would otherwise send nearly
-/// every sample to the triangle under xo. 0 when no channel reaches `distance`.
-float reference_triangle_weight(const RgbProfile& profile, float distance);
+/// The fraction of a lobe's radius below which the triangle weight stops growing: about a
+/// tenth of a Burley shape length d (Rmax is about 20 d), where Burley's profile equals its
+/// root mean square over a triangle of a few d^2 around its singularity (the piecewise-
+/// constant density of least variance follows that RMS); Gaussians and cubics are flat there.
+inline constexpr float kReferenceNearClamp = 0.005f;
 
-/// The fraction of a lobe's radius below which reference_triangle_weight stops growing
-/// (about one Burley shape length d, a fifth of a Gaussian's standard deviation).
-inline constexpr float kReferenceNearClamp = 0.05f;
+/// The weight g of a triangle whose nearest point lies at `distance` from xo:
+///   g(distance) = G(k delta), k = floor(distance / delta), delta = Rmax / 64,
+///   G(r) = sum over the active channels c of channels[c].eval(max(r, e_c)) (1/length^2),
+/// with e_c = kReferenceNearClamp times the channel's smallest lobe radius. Every lobe kind
+/// is non-increasing in r, so g bounds G on the triangle (G tabulated at the bins' near
+/// edges: a few evaluations per shading point instead of one per triangle). Why the clamp:
+/// Burley's 1/r singularity would otherwise send nearly every sample to the triangle under
+/// xo. 0 beyond Rmax.
+class ReferenceTriangleWeight {
+ public:
+  explicit ReferenceTriangleWeight(const RgbProfile& profile);
+  float operator()(float distance) const;
+
+ private:
+  static constexpr int kBins = 64;
+  float delta_ = 0;
+  float table_[kBins] = {};
+};
 
 }  // namespace dermis

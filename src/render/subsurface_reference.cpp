@@ -25,10 +25,11 @@ void sample_reference_hits(const ProbeContext& c, BounceSampler& bs, std::vector
   cdf.resize(tris.size());
   weight.resize(tris.size());
   double total = 0;
+  const ReferenceTriangleWeight g(c.profile);
   for (size_t i = 0; i < tris.size(); ++i) {
     const SetTriangle& t = tris[i];
     double area = 0.5 * double(length(cross(t.p[1] - t.p[0], t.p[2] - t.p[0])));
-    weight[i] = params.test.reference_area_only ? 1.0 : double(reference_triangle_weight(c.profile, t.distance));
+    weight[i] = params.test.reference_area_only ? 1.0 : double(g(t.distance));
     total += area * weight[i];
     cdf[i] = total;
   }

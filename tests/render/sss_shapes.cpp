@@ -107,7 +107,7 @@ ShapeSetup setup_of(SssShape shape) {
     case SssShape::corner:
       // Light enters through the wall's front face only (it travels slightly upwards: the
       // floor's top is in shadow); the floor near the corner glows through the wall.
-      s.meshes = {corner_prism(0.8f, 0.8f, 0.3f, 0.5f, 0.05f)};
+      s.meshes = {corner_prism(0.8f, 0.8f, 0.3f, 0.5f, 0.08f)};
       s.mfp = 0.06f;
       s.eye = {0, 1.5f, 2.4f};
       s.target = {0, 0.2f, 0.25f};
@@ -119,7 +119,7 @@ ShapeSetup setup_of(SssShape shape) {
       s.mfp = 0.03f;
       s.eye = {1.3f, 0.25f, 2.3f};
       s.fov = 30;
-      s.light = normalize(Vec3{-0.5f, -0.3f, 0.8f});  // from behind on the right: the ear glows
+      s.light = normalize(Vec3{-1, -0.3f, 0.25f});  // from the right, a little behind: the ear glows
       break;
     default:
       break;

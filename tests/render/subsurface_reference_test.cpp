@@ -1,13 +1,16 @@
 // Images of the probe estimator (King, Kulla, Conty, Fajardo 2013) against the area-sampling
 // reference estimator of the same BSSRDF (shading/bssrdf/reference.h), on shapes where
-// curvature and thinness matter at the profile's scale: per-region means agree within 4
-// standard errors for every probe option, still and under motion blur (rigid instance and
-// deforming mesh). The reference itself returns the albedo of a flat slab, and does not
-// depend on how it picks triangles. The negative control, Cycles' radial disk weights (the
-// r_disk / r factor dropped), must disagree beyond 6 standard errors on the curved shapes.
+// curvature and thinness matter at the profile's scale (tests/render/sss_shapes.h): per-region
+// means agree within 4 standard errors for every probe option, still and under motion blur
+// (rigid instance and deforming mesh), the combinations generated here. The reference itself
+// returns a flat slab's albedo, does not depend on how it weights triangles or on how many
+// hits are shaded, and is deterministic. Negative controls: Cycles' radial disk weights (the
+// r_disk / r factor dropped) disagree beyond 6 standard errors on the curved shapes, and
+// `probe_axes: normal` misses the wall of a concave corner.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "src/render/renderer.h"
@@ -17,32 +20,39 @@
 namespace dermis {
 namespace {
 
+using test::MeanVar;
 using test::RegionStats;
 using test::SssMotion;
 using test::SssShape;
 using test::SssVariant;
 
-// Resolution and samples: tiny images, the reference with many samples per shading point
-// (one of them shaded, chosen by weight) so that its noise stays comparable to the probes'.
+// Tiny images; the reference shades each of its samples (probe_hits all), whose cost is
+// dominated by finding the triangles near the shading point, so it takes many per point.
 constexpr int kRes = 16;
-constexpr int kProbeSpp = 32;
-constexpr int kRefSpp = 32;
-constexpr int kRefSamples = 32;
+constexpr int kProbeSpp = 64;
+constexpr int kRefSpp = 64;
+constexpr int kRefSamples = 64;
 
-SssVariant reference_variant() {
+SssVariant reference_variant(ProbeHits hits = ProbeHits::all) {
   SssVariant v;
   v.estimator = SubsurfaceEstimator::reference;
-  v.hits = ProbeHits::one;
+  v.hits = hits;
   v.reference_samples = kRefSamples;
   return v;
 }
 
-Image render(SssShape shape, SssMotion motion, const SssVariant& v, int spp, uint64_t seed = 1) {
+Image render(SssShape shape, SssMotion motion, const SssVariant& v, int spp, int res = kRes, uint64_t seed = 1) {
   test::SssRender r;
-  r.width = r.height = kRes;
+  r.width = r.height = res;
   r.spp = spp;
   r.seed = seed;
   return render_frame(*test::sss_shape_scene(shape, motion, v, r), {});
+}
+
+std::string describe(const MeanVar& d, const MeanVar& ref) {
+  return "probe - reference = " + std::to_string(d.mean) + " +- " + std::to_string(d.std_error()) +
+         " (z = " + std::to_string(d.std_error() > 0 ? d.mean / d.std_error() : 0.0) +
+         "), reference mean = " + std::to_string(ref.mean);
 }
 
 struct ProbeOption {
@@ -66,20 +76,33 @@ TEST_P(ReferenceAgreement, EveryProbeOptionAgreesWithTheReferenceStillAndMoving)
       SssVariant v;
       v.axes = o.axes;
       v.hits = o.hits;
-      Image probe = render(shape, motion, v, kProbeSpp);
+      // One hit per probe, and the normal axis alone (1 / |n . n_i| weights where a small
+      // sphere turns parallel to n), are the noisy options: four times the samples.
+      bool noisy = o.hits == ProbeHits::one || o.axes == ProbeAxes::normal;
+      Image probe = render(shape, motion, v, noisy ? 4 * kProbeSpp : kProbeSpp);
+      std::string combo = std::string(test::shape_name(shape)) + " " + test::motion_name(motion) + " " + o.name;
+      RegionStats all = test::image_stats(probe, ref);
+      if (shape == SssShape::corner && o.axes == ProbeAxes::normal) {
+        // `normal` probes never hit surfaces parallel to the normal: the floor near the
+        // corner misses the light entering through the wall beside it (documented bias).
+        for (int c = 0; c < 2; ++c)
+          EXPECT_LT(all.diff[c].mean, -6 * all.diff[c].std_error())
+              << combo << " channel " << c << ": " << describe(all.diff[c], all.b[c]);
+        continue;
+      }
       std::vector<RegionStats> regions = test::region_stats(probe, ref, shape);
-      // `normal` probes never hit surfaces parallel to the normal: on the concave corner the
-      // wall beside the floor is missed, and the floor near the corner is too dark (below).
-      bool biased = shape == SssShape::corner && o.axes == ProbeAxes::normal;
-      for (size_t b = 0; b < regions.size(); ++b)
-        for (int c = 0; c < 3; ++c) {
-          const test::MeanVar& d = regions[b].diff[c];
-          std::string what = std::string(test::shape_name(shape)) + " " + test::motion_name(motion) + " " + o.name +
-                             " region " + std::to_string(b) + " channel " + std::to_string(c) +
-                             ": probe - reference = " + std::to_string(d.mean) + " +- " +
-                             std::to_string(d.std_error()) + ", reference " + std::to_string(regions[b].b[c].mean);
-          if (!biased) EXPECT_LE(std::abs(d.mean), 4 * d.std_error()) << what;
+      for (int c = 0; c < 3; ++c) {
+        const MeanVar& d = all.diff[c];
+        EXPECT_LE(std::abs(d.mean), 4 * d.std_error())
+            << combo << " image, channel " << c << ": " << describe(d, all.b[c]);
+        // Power: the whole image resolves a bias of 10 %.
+        EXPECT_LT(4 * d.std_error(), 0.1 * all.b[c].mean) << combo << " image, channel " << c;
+        for (size_t b = 0; b < regions.size(); ++b) {
+          const MeanVar& db = regions[b].diff[c];
+          EXPECT_LE(std::abs(db.mean), 4 * db.std_error())
+              << combo << " region " << b << " channel " << c << ": " << describe(db, regions[b].b[c]);
         }
+      }
     }
   }
 }
@@ -88,6 +111,122 @@ INSTANTIATE_TEST_SUITE_P(Shapes, ReferenceAgreement,
                          testing::Values(SssShape::sphere_1mfp, SssShape::sphere_3mfp, SssShape::sphere_10mfp,
                                          SssShape::fin, SssShape::corner, SssShape::head),
                          [](const testing::TestParamInfo<SssShape>& i) { return test::shape_name(i.param); });
+
+TEST(ReferenceNegativeControl, RadialDiskWeightsDisagreeWithTheReferenceOnCurvedShapes) {
+  // Cycles' disk BSSRDF divides the radial profile at the 3D distance r by the radial density
+  // at the disk radius: larger than the exact weight by r / r_disk. The test has the power to
+  // see it on every curved shape, in every channel.
+  for (SssShape shape : {SssShape::sphere_1mfp, SssShape::sphere_3mfp, SssShape::sphere_10mfp, SssShape::head}) {
+    Image ref = render(shape, SssMotion::still, reference_variant(), kRefSpp);
+    SssVariant radial;
+    radial.radial_disk_weight = true;
+    RegionStats all = test::image_stats(render(shape, SssMotion::still, radial, kProbeSpp), ref);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_GT(all.diff[c].mean, 6 * all.diff[c].std_error())
+          << test::shape_name(shape) << " channel " << c << ": " << describe(all.diff[c], all.b[c]);
+  }
+}
+
+TEST(ReferenceEstimator, FlatSlabReturnsItsAlbedo) {
+  // A Lambert-bounded plane under a distant light of irradiance pi straight down returns
+  // radiance albedo x pi / pi = albedo everywhere (the profile integrates to the albedo over
+  // the plane): a closed form that involves no probe. The plane is 4 x 4, seen from above
+  // across its central 1 x 1 (farther than Rmax from its edges), in cells of about two shape
+  // lengths d.
+  MaterialDesc m;
+  m.name = "sss";
+  m.type = MaterialType::Subsurface;
+  m.albedo = Rgb(0.7f, 0.56f, 0.42f);
+  m.subsurface.set_single(LobeKind::burley, Rgb(0.05f, 0.045f, 0.04f));
+  m.subsurface.boundary = BoundaryKind::lambert;
+  auto s = test::empty_scene(16, 16, 32, 6, {0, 10, 0.001f});
+  s->settings.max_depth = 1;
+  int mat = test::add_material(*s, m);
+  s->materials[size_t(mat)].subsurface.estimator = SubsurfaceEstimator::reference;
+  s->materials[size_t(mat)].subsurface.reference_samples = 16;
+  TriangleMesh plane;
+  const int n = 64;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) plane.positions.push_back({-2 + 4.0f * i / n, 0, -2 + 4.0f * j / n});
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + n + 2, d = a + n + 1;
+      plane.indices.insert(plane.indices.end(), {a, c, b, a, d, c});  // facing +y
+    }
+  test::add_mesh(*s, std::move(plane), mat);
+  s->accel.commit();
+  LightDesc sun;
+  sun.type = LightType::Distant;
+  sun.direction = {0, -1, 0};
+  sun.angle_degrees = 0;
+  sun.intensity = kPi;
+  test::add_light(*s, sun);
+  ASSERT_GT(s->materials[size_t(mat)].profile_at({}, m.albedo.value).rmax(), 0.5f);
+  ASSERT_LT(s->materials[size_t(mat)].profile_at({}, m.albedo.value).rmax(), 1.4f);
+  Image img = render_frame(*s, {});
+  for (int c = 0; c < 3; ++c) {
+    MeanVar e;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) e.add(img.pixel(x, y)[c] - m.albedo.value[c]);
+    EXPECT_NEAR(e.mean, 0, 4 * e.std_error()) << "channel " << c;
+    EXPECT_LT(4 * e.std_error(), 0.02 * m.albedo.value[c]) << "channel " << c;
+  }
+}
+
+TEST(ReferenceEstimator, TriangleWeightsAndShadedHitsDoNotChangeWhatItEstimates) {
+  // Triangles by area alone (g = 1) and by the profile's bound, all samples shaded or one
+  // chosen by weight: four unbiased estimators of the same image.
+  const SssShape shape = SssShape::sphere_1mfp;
+  Image ref = render(shape, SssMotion::still, reference_variant(), kRefSpp);
+  SssVariant area = reference_variant(), one = reference_variant(ProbeHits::one),
+             area_one = reference_variant(ProbeHits::one);
+  area.reference_area_only = area_one.reference_area_only = true;
+  // Plain area sampling is far noisier: more samples per shading point.
+  area.reference_samples = area_one.reference_samples = 8 * kRefSamples;
+  for (const SssVariant* v : {&area, &one, &area_one}) {
+    RegionStats all = test::image_stats(render(shape, SssMotion::still, *v, kRefSpp, kRes, 2), ref);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_LE(std::abs(all.diff[c].mean), 4 * all.diff[c].std_error())
+          << "area only " << v->reference_area_only << " one hit " << (v->hits == ProbeHits::one) << " channel " << c
+          << ": " << describe(all.diff[c], all.b[c]);
+      // The power to see a bias of 8 % (12 % with area sampling alone, the noisiest).
+      EXPECT_LT(4 * all.diff[c].std_error(), (v->reference_area_only ? 0.12 : 0.08) * all.b[c].mean);
+    }
+  }
+}
+
+TEST(ReferenceEstimator, SameImageAtAnyThreadCountUnderMotion) {
+  for (SssMotion motion : {SssMotion::rigid, SssMotion::deforming}) {
+    test::SssRender r;
+    r.width = r.height = 12;
+    r.spp = 4;
+    FrameOptions one, two;
+    one.threads = 1;
+    two.threads = 2;
+    two.tile_size = 4;
+    Image a = render_frame(*test::sss_shape_scene(SssShape::head, motion, reference_variant(), r), one);
+    Image b = render_frame(*test::sss_shape_scene(SssShape::head, motion, reference_variant(), r), two);
+    ASSERT_EQ(a.pixels.size(), b.pixels.size());
+    EXPECT_EQ(std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)), 0)
+        << test::motion_name(motion);
+    double sum = 0;
+    for (float p : a.pixels) sum += p;
+    EXPECT_GT(sum, 0) << "the head is lit through the reference";
+  }
+}
+
+TEST(ReferenceEstimator, ShotMaterialsCarryTheEstimatorButNeverTheTestSwitches) {
+  MaterialDesc d;
+  d.type = MaterialType::Subsurface;
+  d.subsurface.estimator = SubsurfaceEstimator::reference;
+  d.subsurface.reference_samples = 7;
+  Material m = make_material(d);
+  EXPECT_EQ(m.subsurface.estimator, SubsurfaceEstimator::reference);
+  EXPECT_EQ(m.subsurface.reference_samples, 7);
+  EXPECT_FALSE(m.subsurface.test.radial_disk_weight);
+  EXPECT_FALSE(m.subsurface.test.reference_area_only);
+  EXPECT_EQ(make_material(MaterialDesc{}).subsurface.estimator, SubsurfaceEstimator::probe);
+}
 
 }  // namespace
 }  // namespace dermis

@@ -58,6 +58,22 @@ TEST(SubsurfaceKeys, DefaultsAndEveryKey) {
   EXPECT_EQ(ss.lobes[1].kind, LobeKind::burley);
 }
 
+TEST(SubsurfaceKeys, ReferenceEstimator) {
+  Shot d = test::parse(with_material(R"({"type": "subsurface"})"));
+  EXPECT_EQ(d.materials[0].subsurface.estimator, SubsurfaceEstimator::probe);
+  EXPECT_EQ(d.materials[0].subsurface.reference_samples, kDefaultReferenceSamples);
+  Shot r = test::parse(with_material(R"({"type": "subsurface", "estimator": "reference", "reference_samples": 64})"));
+  EXPECT_EQ(r.materials[0].subsurface.estimator, SubsurfaceEstimator::reference);
+  EXPECT_EQ(r.materials[0].subsurface.reference_samples, 64);
+  test::expect_error(with_material(R"({"type": "subsurface", "estimator": "brute"})"), "/materials/skin/estimator",
+                     "reference");
+  test::expect_error(with_material(R"({"type": "subsurface", "reference_samples": 0})"),
+                     "/materials/skin/reference_samples", "[1, 65536]");
+  // The negative control of the reference tests is not part of the format.
+  test::expect_error(with_material(R"({"type": "subsurface", "radial_disk_weight": true})"),
+                     "/materials/skin/radial_disk_weight", "unknown key");
+}
+
 TEST(SubsurfaceKeys, Errors) {
   test::expect_error(with_material(R"({"type": "subsurface", "radius": [1, 0, 1]})"), "/materials/skin/radius/1",
                      "> 0");
