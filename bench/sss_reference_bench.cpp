@@ -8,10 +8,13 @@
 //    factor dropped), as a z-score of its mean difference from the reference.
 //
 //   bench_sss_reference [--res N] [--spp N] [--ref-spp N] [--ref-samples N] [--threads N]
-//                       [--motion still|rigid|deforming] [--shape NAME] [--area-only]
+//                       [--motion still|rigid|deforming] [--shape NAME] [--area-only] [--ppm DIR]
 // --area-only adds the reference with triangles chosen by area alone (its efficiency relative
-// to the default reference in the efficiency column).
+// to the default reference in the efficiency column); --ppm DIR writes previews of the
+// reference, mis/all and negative-control images (first seed) per shape.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -27,6 +30,7 @@ namespace {
 struct Args {
   int res = 32, spp = 64, ref_spp = 16, ref_samples = 64, threads = 0;
   bool area_only = false;  ///< also the reference by area alone
+  std::string ppm;         ///< folder for PPM previews (empty: none)
   SssMotion motion = SssMotion::still;
   std::string shape;
 };
@@ -52,6 +56,21 @@ Run run(SssShape shape, const SssVariant& v, const Args& args, int spp) {
   out.seconds += st.seconds;
   out.seconds /= 2;
   return out;
+}
+
+/// An 8-bit preview (sRGB curve, clamped) of an image's R, G, B, for looking at the shapes.
+void write_ppm(const std::string& path, const Image& img) {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) return;
+  std::fprintf(f, "P6\n%d %d\n255\n", img.width, img.height);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float v = std::clamp(img.pixel(x, y)[c], 0.0f, 1.0f);
+        v = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
+        std::fputc(int(v * 255 + 0.5f), f);
+      }
+  std::fclose(f);
 }
 
 /// Mean over covered pixels and channels of the per-pixel variance, E[(a - b)^2] / 2.
@@ -140,6 +159,8 @@ bool parse(int argc, char** argv, Args& a) {
       a.threads = std::atoi(v);
     else if (k == "--shape")
       a.shape = v;
+    else if (k == "--ppm")
+      a.ppm = v;
     else if (k == "--motion") {
       std::string m = v;
       if (m == "still")
@@ -164,7 +185,8 @@ int main(int argc, char** argv) {
   if (!parse(argc, argv, args)) {
     std::fprintf(stderr,
                  "usage: bench_sss_reference [--res N] [--spp N] [--ref-spp N] [--ref-samples N] [--threads N]\n"
-                 "                           [--motion still|rigid|deforming] [--shape NAME] [--area-only]\n");
+                 "                           [--motion still|rigid|deforming] [--shape NAME] [--area-only]\n"
+                 "                           [--ppm DIR]\n");
     return 2;
   }
   std::printf("%dx%d pixels, probe %d spp, reference %d spp x %d samples (probe_hits all), motion %s\n", args.res,
@@ -189,6 +211,7 @@ int main(int argc, char** argv) {
     ref.reference_samples = args.ref_samples;
     Run r = run(shape, ref, args, args.ref_spp);
     double ref_cost = pixel_variance(r) * r.seconds;
+    if (!args.ppm.empty()) write_ppm(args.ppm + "/" + shape_name(shape) + "_reference.ppm", r.a);
     std::printf("%-13s %-12s %-20s %-20s %-20s %10s %9.3f\n", shape_name(shape), "reference", "", "", "", "1",
                 r.seconds);
     if (args.area_only) {
@@ -215,12 +238,15 @@ int main(int argc, char** argv) {
         std::snprintf(cols[c], sizeof cols[c], "%.4f +- %.4f", q.ratio, q.se);
       }
       double eff = ref_cost / (pixel_variance(p) * p.seconds);
+      if (!args.ppm.empty() && o.axes == ProbeAxes::mis && o.hits == ProbeHits::all)
+        write_ppm(args.ppm + "/" + shape_name(shape) + "_probe.ppm", p.a);
       std::printf("%-13s %-12s %-20s %-20s %-20s %10.1f %9.3f\n", shape_name(shape), o.name, cols[0], cols[1], cols[2],
                   eff, p.seconds);
     }
     SssVariant neg;
     neg.radial_disk_weight = true;
     Run n = run(shape, neg, args, args.spp);
+    if (!args.ppm.empty()) write_ppm(args.ppm + "/" + shape_name(shape) + "_radial.ppm", n.a);
     char cols[3][32];
     for (int c = 0; c < 3; ++c) {
       Ratio q = mean_ratio(n, r, c);
