@@ -1,4 +1,4 @@
-// The seed's claims as measured ratios, in the renderer:
+// The claims of King et al. 2013 as measured ratios, in the renderer:
 //  1. probe axes: `normal` vs `mis` on a flat slab and on a sphere about Rmax in radius
 //     (variance per pixel at equal spp, and efficiency = 1 / (variance x time));
 //  2. lobes: `widest` vs `mis` on a three-lobe profile;
@@ -85,6 +85,7 @@ std::unique_ptr<RenderScene> make_scene(const Setup& su, uint64_t seed, int spp)
   env.intensity = 0.3f;
   s->lights.emplace_back(env, nullptr);
   s->infinite_lights = {0, 1};
+  s->commit_lights();
   return s;
 }
 

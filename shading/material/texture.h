@@ -55,8 +55,9 @@ class CheckerTexture final : public Texture {
  public:
   CheckerTexture(float scale, Rgb a, Rgb b) : scale_(scale), a_(a), b_(b) {}
   Rgb rgb(const TextureContext& ctx) const override {
-    long i = long(std::floor(ctx.uv.x * scale_)) + long(std::floor(ctx.uv.y * scale_));
-    return (i & 1) ? b_ : a_;
+    // why double and fmod: floor(uv * scale) of a large UV need not fit an integer type.
+    double i = std::floor(double(ctx.uv.x) * scale_) + std::floor(double(ctx.uv.y) * scale_);
+    return std::fmod(i, 2.0) != 0 ? b_ : a_;
   }
   float scalar(const TextureContext& ctx) const override { return rgb(ctx).r; }
 

@@ -15,7 +15,26 @@ Mat4 Trs::matrix() const {
   return m;
 }
 
-Transform Trs::transform() const { return Transform::from_matrix(matrix()); }
+Transform Trs::transform() const {
+  // M = T R S has the inverse S^-1 R^T T^-1: no general inversion (which costs a pivoted
+  // elimination per hit and cannot fail here). A scale component interpolated through zero is
+  // held at +-1e-12 so that the inverse stays finite.
+  Mat4 r = quat_to_matrix(rotate);
+  Vec3 s = scale;
+  for (int k = 0; k < 3; ++k)
+    if (!(std::abs(s[k]) >= 1e-12f)) s[k] = std::signbit(s[k]) ? -1e-12f : 1e-12f;
+  Mat4 m, inv;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      m(i, j) = r(i, j) * s[j];
+      inv(i, j) = r(j, i) / s[i];
+    }
+    m(i, 3) = translate[i];
+  }
+  for (int i = 0; i < 3; ++i)
+    inv(i, 3) = -(inv(i, 0) * translate.x + inv(i, 1) * translate.y + inv(i, 2) * translate.z);
+  return {m, inv};
+}
 
 bool decompose(const Mat4& m, Trs& out) {
   Vec3 c[3];
@@ -48,8 +67,10 @@ Trs lerp_trs(const Trs& a, const Trs& b, float t) {
   return {lerp(t, a.translate, b.translate), slerp(a.rotate, b.rotate, t), lerp(t, a.scale, b.scale)};
 }
 
-/// Centripetal-free (uniform-parameter) Catmull-Rom between p1 and p2 with non-uniform
-/// key times, by the Barry-Goldman pyramid; `mix` is lerp for vectors, slerp for quats.
+/// Catmull-Rom between p1 and p2 whose knots are the key times t0..t3 (so unevenly spaced
+/// keys keep their timing; the knots are not the centripetal ones, which would follow the
+/// distances between the values), evaluated by the pyramid of Barry and Goldman (SIGGRAPH
+/// 1988); `mix` is lerp for vectors, slerp for quaternions.
 template <typename T, typename Mix>
 T catmull_rom(const T& p0, const T& p1, const T& p2, const T& p3, float t0, float t1, float t2, float t3, float t,
               Mix mix) {
@@ -73,7 +94,8 @@ Trs AnimatedTransform::evaluate(float frame) const {
   const TransformKey& k2 = keys_[i + 1];
   float t = (frame - k1.time) / (k2.time - k1.time);
   if (interp_ == Interpolation::Linear) return lerp_trs(k1.value, k2.value, t);
-  // Phantom end keys mirror the neighbours so the curve is defined at both ends.
+  // Phantom end keys repeat the end value one interval beyond it, so the curve is defined
+  // at both ends.
   TransformKey k0 = i > 0 ? keys_[i - 1] : TransformKey{2 * k1.time - k2.time, k1.value};
   TransformKey k3 = i + 2 < keys_.size() ? keys_[i + 2] : TransformKey{2 * k2.time - k1.time, k2.value};
   auto vmix = [](Vec3 a, Vec3 b, float x) { return lerp(x, a, b); };

@@ -29,6 +29,9 @@ using Json = nlohmann::ordered_json;
 /// Duplicate keys (which JSON parsers silently collapse) are reported at their pointer.
 std::optional<Json> parse_json(std::string_view text, const std::string& file, ErrorList& errors);
 
+/// A number for messages, printf "%g" ("1e+12", "0.5").
+std::string format_number(double v);
+
 /// Escape one reference token of a JSON pointer (RFC 6901: '~' -> "~0", '/' -> "~1").
 std::string pointer_token(std::string_view key);
 
@@ -41,12 +44,23 @@ struct Range {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   bool lo_open = false, hi_open = false;
+  /// Why the range is what it is, printed after it ("must be in [a, b] (<why>), got x").
+  const char* why = nullptr;
   bool contains(double v) const;
   std::string describe() const;
   static Range at_least(double lo) { return {lo, std::numeric_limits<double>::infinity()}; }
   static Range above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true}; }
   static Range closed(double lo, double hi) { return {lo, hi}; }
   static Range open(double lo, double hi) { return {lo, hi, true, true}; }
+  Range because(const char* reason) const {
+    Range r = *this;
+    r.why = reason;
+    return r;
+  }
+  /// A coordinate of a position (limits::kMaxCoordinate).
+  static Range coordinate();
+  /// A positive length or distance (limits::kMinLength .. kMaxCoordinate).
+  static Range length();
 };
 
 /// "a string \"abc\"", "an array of 3 elements", "1.5": what the user wrote, briefly.
@@ -57,8 +71,18 @@ class Reader {
   Reader(std::string file, std::filesystem::path base_dir, ErrorList& errors)
       : file_(std::move(file)), base_dir_(std::move(base_dir)), errors_(errors) {}
 
-  void error(const std::string& ptr, std::string message) { errors_.add(file_, ptr, std::move(message)); }
-  size_t error_count() const { return errors_.size(); }
+  /// Collects at most kMaxCollected errors and counts the rest (a file of a million bad keys
+  /// under a deep pointer must not hold a million copies of it).
+  void error(const std::string& ptr, std::string message) {
+    if (errors_.size() < kMaxCollected)
+      errors_.add(file_, ptr, std::move(message));
+    else
+      ++dropped_;
+  }
+  size_t error_count() const { return errors_.size() + dropped_; }
+  /// Errors found beyond kMaxCollected.
+  size_t dropped() const { return dropped_; }
+  static constexpr size_t kMaxCollected = 1000;
   const std::string& file() const { return file_; }
 
   /// True if `v` is an object; otherwise reports "expected <what>".
@@ -92,9 +116,18 @@ class Reader {
   /// An array of exactly `n` numbers, each in `r` (errors point at the element).
   bool read_numbers(const Json& v, const std::string& ptr, size_t n, std::vector<double>& out, Range r = {});
   bool read_vec3(const Json& v, const std::string& ptr, Vec3& out, Range r = {});
+  /// A position: three coordinates in Range::coordinate().
+  bool read_position(const Json& v, const std::string& ptr, Vec3& out) {
+    return read_vec3(v, ptr, out, Range::coordinate());
+  }
+  /// A direction: three numbers, not all zero (normalized in double precision, so that a
+  /// tiny but non-zero vector is still a direction).
+  bool read_direction(const Json& v, const std::string& ptr, Vec3& out, const std::string& what);
   /// A colour: [r, g, b] or one number for a grey; each component in `r`.
   bool read_rgb(const Json& v, const std::string& ptr, Rgb& out, Range r);
-  /// 16 numbers, row-major; must be affine and invertible.
+  /// 16 numbers, row-major; must be affine and invertible, with its translation in
+  /// Range::coordinate() and each column of its 3x3 part of a length in [kMinLength,
+  /// kMaxScale].
   bool read_matrix(const Json& v, const std::string& ptr, Transform& out);
 
   /// A path as written, resolved relative to the shot file's directory.
@@ -108,6 +141,7 @@ class Reader {
   std::string file_;
   std::filesystem::path base_dir_;
   ErrorList& errors_;
+  size_t dropped_ = 0;
 };
 
 }  // namespace dermis::scene_detail

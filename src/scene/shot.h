@@ -24,6 +24,10 @@ namespace dermis {
 
 enum class PixelFilter { BlackmanHarris, Gaussian, Box };
 
+/// How next-event estimation chooses a light (render.light_sampler): uniformly, in
+/// proportion to power, or by a light BVH's importance at the shading point.
+enum class LightSampling { Uniform, Power, Bvh };
+
 struct RenderSettings {
   int width = 640, height = 360;
   int spp = 16;
@@ -39,6 +43,15 @@ struct RenderSettings {
   /// Triangle budget of each subdivided object (its estimate is checked before dicing);
   /// the same default as geometry/subdiv's kDefaultMaxTriangles.
   uint64_t max_triangles = 50'000'000;
+  /// Adaptive sampling: a pixel stops once the estimated relative standard error of its
+  /// luminance (the largest in its 3 x 3 neighbourhood) is below this; 0 = every pixel takes
+  /// `spp` samples.
+  float noise_threshold = 0;
+  /// Samples every pixel takes before adaptive sampling may stop it; 0 = max(16, spp / 16).
+  int min_spp = 0;
+  /// Bound of the in-memory texture tile cache in MiB (OpenImageIO's max_memory_MB).
+  int texture_cache_mb = 1024;
+  LightSampling light_sampler = LightSampling::Bvh;
 };
 
 struct CameraDesc {
@@ -106,6 +119,9 @@ struct TextureDesc {
   TextureWrap wrap = TextureWrap::Periodic;
   CheckerDesc checker;   ///< Kind::Checker
   std::string location;  ///< JSON pointer of the texture object, for later errors
+  /// A scalar input (bump, roughness, scale): numbers, not colours, so an image without a
+  /// `colorspace` is read raw rather than by its file type's default.
+  bool data = false;
 };
 
 /// A material input: a constant `value`, or a texture (then `value` is what the format
@@ -200,12 +216,14 @@ struct Shot {
 /// Parse and validate a shot file. Throws dermis::Error listing every problem found, each
 /// with the file and the JSON pointer (or line:col for malformed JSON). Referenced files
 /// (meshes, environment maps, OCIO config) must exist. A missing or unreadable shot file is
-/// one Error with an empty location.
-Shot load_shot(const std::string& path);
+/// one Error with an empty location. Non-empty `frames` (ascending, e.g. from the command
+/// line) replace the shot's frame range before the checks that depend on it: a mesh
+/// sequence must have the files those frames need.
+Shot load_shot(const std::string& path, const std::vector<int>& frames = {});
 
 /// As load_shot, from text already in memory; `path` names the file in messages and its
 /// directory is the base of relative paths (it need not exist).
-Shot parse_shot(const std::string& text, const std::string& path);
+Shot parse_shot(const std::string& text, const std::string& path, const std::vector<int>& frames = {});
 
 /// The output path of `frame`. Every run of '#' is replaced by the frame zero-padded to the
 /// run's length (printf "%0*d": frame -3 with "####" gives "-003"). A pattern without '#'

@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "tests/scene/bad_manifest.h"
 #include "tests/scene/shot_test_util.h"
 
 namespace dermis {
@@ -98,7 +99,9 @@ TEST(ShotErrors, UnknownKeySuggestsTheNearestValidKey) {
 TEST(ShotErrors, UnknownKeyWithoutANearMissListsTheValidKeys) {
   expect_error(shot(R"("render": {"threads": 4})"), "/render/threads",
                "unknown key \"threads\" (valid: resolution, spp, max_depth, rr_depth, seed, filter, output, aovs, "
-               "frames, fps, max_triangles)");
+               "frames, fps, max_triangles, ");
+  // Every key of the block is listed, whatever keys later features add.
+  expect_error(shot(R"("render": {"threads": 4})"), "/render/threads", "noise_threshold, min_spp, texture_cache_mb, light_sampler)");
 }
 
 TEST(ShotErrors, KeyOfAnotherLightTypeSaysWhatThisTypeTakes) {
@@ -182,8 +185,8 @@ TEST(ShotErrors, OutOfRangeValues) {
       {R"("render": {"spp": 0})", "/render/spp", "must be >= 1, got 0"},
       {R"("render": {"resolution": [0, 64]})", "/render/resolution/0", "must be in [1, 65536], got 0"},
       {R"("render": {"resolution": [64, 100000]})", "/render/resolution/1", "must be in [1, 65536], got 100000"},
-      {R"("render": {"max_depth": 0})", "/render/max_depth", "must be >= 1"},
-      {R"("render": {"rr_depth": -1})", "/render/rr_depth", "must be >= 0"},
+      {R"("render": {"max_depth": 0})", "/render/max_depth", "must be in [1, 1024]"},
+      {R"("render": {"rr_depth": -1})", "/render/rr_depth", "must be in [0, 1024]"},
       {R"("render": {"seed": -1})", "/render/seed", "must be >= 0"},
       {R"("render": {"fps": 0})", "/render/fps", "must be > 0"},
       {R"("render": {"filter": {"width": 0}})", "/render/filter/width", "must be in (0, 16]"},
@@ -259,7 +262,19 @@ TEST(ShotErrors, DegenerateLookAt) {
   expect_error(shot(R"("camera": {"look_at": {"eye": [1, 1, 1], "target": [1, 1, 1]}})"), "/camera/look_at",
                "eye and target are the same point");
   expect_error(shot(R"("camera": {"look_at": {"eye": [0, 5, 0], "target": [0, 0, 0]}})"), "/camera/look_at/up",
-               "up is zero or parallel to the view direction");
+               "up is parallel to the view direction");
+  expect_error(shot(R"("camera": {"look_at": {"eye": [0, 5, 0], "target": [0, 0, 0], "up": [0, 0, 0]}})"),
+               "/camera/look_at/up", "up has zero length");
+  // Far from the origin the float square of the distance overflows; in double it does not,
+  // so the real cause is named (the eye is beyond the coordinate limit), not "parallel".
+  expect_error(shot(R"("camera": {"look_at": {"eye": [0, 0, 1e30], "target": [0, 0, 0]}})"), "/camera/look_at/eye/2",
+               "must be in [-1e+12, 1e+12] (the largest coordinate Dermis traces)");
+  // Close but distinct points are not "the same point".
+  expect_error(shot(R"("camera": {"look_at": {"eye": [0, 0, 1e-30], "target": [0, 0, 0]}})"), "/camera/look_at",
+               "eye and target are 1e-30 apart, closer than the smallest length");
+  // A tiny but non-zero up is a direction.
+  EXPECT_NO_THROW(
+      test::parse(shot(R"("camera": {"look_at": {"eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 1e-30, 0]}})")));
 }
 
 TEST(ShotErrors, EitherOrKeys) {
@@ -358,54 +373,37 @@ TEST(ShotErrors, AllErrorsOfAFileAreReportedTogether) {
 
 // ---- the bad shots the CLI tests run ------------------------------------------------
 
-struct Expected {
-  std::string location, message;
-};
-
-/// tests/scenes/bad/EXPECTED.tsv: file, location, message fragment; one line per error.
-std::map<std::string, std::vector<Expected>> read_manifest() {
-  std::map<std::string, std::vector<Expected>> m;
-  std::ifstream in(kScenes + "/bad/EXPECTED.tsv");
-  EXPECT_TRUE(in) << "missing tests/scenes/bad/EXPECTED.tsv";
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::stringstream ss(line);
-    std::string file, loc, msg;
-    std::getline(ss, file, '\t');
-    std::getline(ss, loc, '\t');
-    std::getline(ss, msg);
-    m[file].push_back({loc, msg});
-  }
-  return m;
-}
-
+/// tests/scenes/bad/EXPECTED.tsv (tests/scene/bad_manifest.h): the loader reports exactly
+/// the load-stage lines of each file, in order, and accepts the files whose lines are all
+/// found later by `dermis render` (bad_input_test checks those).
 TEST(BadShots, EachGivesExactlyTheErrorsOfTheManifest) {
-  auto manifest = read_manifest();
+  const std::string dir = kScenes + "/bad";
+  std::map<std::string, std::vector<test::BadRow>> manifest;
+  for (test::BadRow& r : test::read_bad_manifest(dir)) manifest[r.file].push_back(r);
   int files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(kScenes + "/bad")) {
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
     ++files;
     std::string name = entry.path().filename().string();
     SCOPED_TRACE(name);
     ASSERT_TRUE(manifest.count(name)) << name << " is not listed in EXPECTED.tsv";
-    const std::vector<Expected>& want = manifest[name];
+    std::vector<test::BadRow> want;
+    for (const test::BadRow& r : manifest[name])
+      if (!r.render) want.push_back(r);
     std::string path = entry.path().string();
     try {
       load_shot(path);
-      ADD_FAILURE() << name << " loaded without error";
+      EXPECT_TRUE(want.empty()) << name << " loaded without error";
     } catch (const Error& e) {
       ASSERT_EQ(e.entries().size(), want.size()) << e.what();
-      for (size_t i = 0; i < want.size(); ++i) {
-        EXPECT_EQ(e.entries()[i].file, path);
-        EXPECT_EQ(e.entries()[i].location, want[i].location) << e.what();
-        EXPECT_NE(e.entries()[i].message.find(want[i].message), std::string::npos)
-            << e.entries()[i].format() << "\nwanted: " << want[i].message;
-      }
+      for (size_t i = 0; i < want.size(); ++i)
+        EXPECT_TRUE(test::matches(e.entries()[i].format(), want[i], path, dir))
+            << e.entries()[i].format() << "\nwanted (EXPECTED.tsv:" << want[i].line
+            << "): " << test::expected_prefix(want[i], path, dir) << "..." << want[i].message;
     }
     manifest.erase(name);
   }
-  EXPECT_GE(files, 10);
+  EXPECT_GE(files, 60);
   for (const auto& [name, _] : manifest) ADD_FAILURE() << "EXPECTED.tsv lists " << name << ", which does not exist";
 }
 
