@@ -5,11 +5,70 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
+#include "src/core/frame.h"
 #include "src/render/hit_point.h"
 #include "src/render/render_scene.h"
 
 namespace dermis {
+
+namespace {
+
+/// The polar strategy's frame on a triangle's plane: the foot f of xo's perpendicular, two
+/// in-plane axes, and the radius R_d = the farthest corner from f, so that the disk of
+/// radius R_d around f covers the triangle.
+struct TrianglePolar {
+  Vec3 foot, e1, e2;
+  float radius = 0;
+};
+
+TrianglePolar triangle_polar(const SetTriangle& t, Vec3 xo) {
+  TrianglePolar tp;
+  Vec3 n = cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
+  float len = length(n);
+  if (!(len > 0)) return tp;  // degenerate: never chosen (zero area)
+  n = n / len;
+  tp.foot = xo - n * dot(n, xo - t.p[0]);
+  orthonormal_basis(n, tp.e1, tp.e2);
+  for (const Vec3& p : t.p) tp.radius = std::max(tp.radius, length(p - tp.foot));
+  return tp;
+}
+
+/// Density per unit area of the polar strategy at a point of the plane: the radius
+/// uniform in [0, R_d) and the angle uniform, 1 / (2 pi R_d rho); 0 beyond R_d. Why a second
+/// strategy: Burley's profile goes as 1 / r at xo, and uniform area sampling of a 1 / r
+/// peak has a (logarithmically) infinite variance; the mixture's density is at least half
+/// this one, which bounds R / p near xo.
+float polar_density(const TrianglePolar& tp, Vec3 x) {
+  float rho = length(x - tp.foot);
+  if (!(tp.radius > 0) || !(rho > 0) || !(rho < tp.radius)) return 0;
+  return 1 / (2 * kPi * tp.radius * rho);
+}
+
+/// A uniform point on the triangle: barycentrics (u, v) of p1, p2 from (sqrt s1 (1 - s2),
+/// sqrt s1 s2).
+std::optional<Vec2> uniform_on_triangle(Vec2 s) {
+  float root = std::sqrt(s.x);
+  return Vec2{root * (1 - s.y), root * s.y};
+}
+
+/// A point by the polar strategy, as barycentrics (u, v) of p1, p2; nothing when it falls
+/// outside the triangle.
+std::optional<Vec2> polar_on_triangle(const SetTriangle& t, const TrianglePolar& tp, Vec2 s) {
+  if (!(tp.radius > 0)) return std::nullopt;
+  float rho = s.x * tp.radius, phi = 2 * kPi * s.y;
+  Vec3 x = tp.foot + (tp.e1 * std::cos(phi) + tp.e2 * std::sin(phi)) * rho;
+  Vec3 a = t.p[1] - t.p[0], b = t.p[2] - t.p[0], d = x - t.p[0];
+  float aa = dot(a, a), ab = dot(a, b), bb = dot(b, b), da = dot(d, a), db = dot(d, b);
+  float den = aa * bb - ab * ab;
+  if (!(den > 0)) return std::nullopt;
+  float bu = (bb * da - ab * db) / den, bv = (aa * db - ab * da) / den;
+  if (!(bu >= 0 && bv >= 0 && bu + bv <= 1)) return std::nullopt;
+  return Vec2{bu, bv};
+}
+
+}  // namespace
 
 void sample_reference_hits(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHit>& hits) {
   hits.clear();
@@ -36,23 +95,31 @@ void sample_reference_hits(const ProbeContext& c, BounceSampler& bs, std::vector
   if (!(total > 0) || !std::isfinite(total)) return;
 
   const int n = std::max(params.reference_samples, 1);
+  // Triangles this close to xo (a hundredth of Rmax, about a fifth of a Burley length)
+  // also get the polar strategy.
+  const float near = rmax * 0.01f;
   const Ray at_time{c.xo.p, {0, 0, 1}, 0, 0, c.xo.time};  // make_probe_point reads its time only
   for (int k = 0; k < n; ++k) {
+    // Pair 1: x the triangle, y the strategy on it; pair 2: the point (extras n .. 2n - 1,
+    // after the first pairs' extras 1 .. n - 1).
     Vec2 u = k == 0 ? bs.get(BounceDim::probe) : bs.extra(BounceDim::probe, uint32_t(k));
-    // Triangle j with probability a_j g_j / total; what is left of u.x inside its interval
-    // is the first warp number (the reuse of one number, as sample_probe does).
+    Vec2 v = bs.extra(BounceDim::probe, uint32_t(n + k));
+    // Triangle j with probability a_j g_j / total.
     double x = double(u.x) * total;
     size_t j = size_t(std::upper_bound(cdf.begin(), cdf.end(), x) - cdf.begin());
     j = std::min(j, tris.size() - 1);
-    double lo = j == 0 ? 0.0 : cdf[j - 1];
-    double width = cdf[j] - lo;
-    if (!(width > 0)) continue;
-    float s1 = float(std::clamp((x - lo) / width, 0.0, double(kOneMinusEpsilon)));
-    // A uniform point on the triangle: barycentrics (1 - sqrt s1, sqrt s1 (1 - s2), sqrt s1 s2).
-    float root = std::sqrt(s1);
+    double area = cdf[j] - (j == 0 ? 0.0 : cdf[j - 1]);
+    if (!(area > 0)) continue;
+    area /= weight[j];
+    const TrianglePolar tp = triangle_polar(tris[j], c.xo.p);
+    // why: only the triangles that touch xo hold the profile's 1 / r peak; elsewhere R is
+    // bounded and area sampling alone is better.
+    const float alpha = tris[j].distance <= near ? 0.5f : 0.0f;
+    std::optional<Vec2> b = u.y >= alpha ? uniform_on_triangle(v) : polar_on_triangle(tris[j], tp, v);
+    if (!b) continue;  // a polar point outside the triangle: the integrand's estimate is 0
     Hit h;
-    h.u = root * (1 - u.y);
-    h.v = root * u.y;
+    h.u = b->x;
+    h.v = b->y;
     h.mesh = tris[j].object;
     h.prim = tris[j].prim;
     // The exit faces out on the side the path entered from, as for probe hits.
@@ -63,9 +130,11 @@ void sample_reference_hits(const ProbeContext& c, BounceSampler& bs, std::vector
     // why: probe scenes hold only subsurface objects of the set; anything else is a bug.
     if (!mi.is_subsurface()) continue;
     Rgb a_i = mi.albedo_at(sp.texture());
-    // 1 / (N p(xi)) = total / (N g_j).
-    float inv_pdf = float(total / (weight[j] * double(n)));
-    Rgb w = c.m.blended_albedo(c.albedo, a_i) * c.profile.shape(r) * inv_pdf;
+    // p(xi) = a_j g_j / total x q_j(xi), q_j = (1 - alpha) / a_j + alpha x polar density.
+    const Vec3 xi = tris[j].p[0] * (1 - b->x - b->y) + tris[j].p[1] * b->x + tris[j].p[2] * b->y;
+    double q = (1 - alpha) / area + (alpha > 0 ? alpha * double(polar_density(tp, xi)) : 0.0);
+    double inv_pdf = total / (double(n) * area * weight[j] * q);
+    Rgb w = c.m.blended_albedo(c.albedo, a_i) * c.profile.shape(r) * float(inv_pdf);
     if (w.is_black() || !w.is_finite()) continue;
     hits.push_back({sp, &mi, w});
   }
