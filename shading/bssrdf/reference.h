@@ -9,14 +9,20 @@
 /// S being the surfaces of xo's subsurface set inside the sphere of radius Rmax around xo
 /// (RgbProfile::rmax(), the region the probes cover) at the ray's time, L the light leaving
 /// through the exit lobe at xi. The reference draws N points xi_k from the area density
-///   p(x) = g_j / sum_i a_i g_i   for x on triangle j,
+///   p(x) = (a_j g_j / sum_i a_i g_i) q_j(x)   for x on triangle j,
 /// over the triangles i of the set that come within Rmax of xo (area a_i at the ray's time):
-/// triangle j is chosen with probability a_j g_j / sum_i a_i g_i, then a point uniformly on
-/// it, and I ~ (1/N) sum_k A R L / p(xi_k). Any g_i > 0 gives an unbiased estimate, since p
-/// is positive wherever the integrand can be (g = 1 is plain area sampling; points of a
+/// triangle j is chosen with probability a_j g_j / sum_i a_i g_i, then a point on it with
+/// the density q_j, and I ~ (1/N) sum_k A R L / p(xi_k). Any g_i > 0 and any q_j positive
+/// on the triangle give an unbiased estimate (g = 1 is plain area sampling; points of a
 /// chosen triangle outside the sphere contribute 0). The default g_i is
 /// ReferenceTriangleWeight: the profile's largest value on the triangle, which puts the
-/// samples where R is large without changing what is estimated.
+/// samples where R is large without changing what is estimated. q_j is uniform, 1 / a_j,
+/// except on the triangles that touch xo, where Burley's profile peaks as 1 / r and uniform
+/// sampling has an infinite (logarithmically divergent) variance: there q_j is the even
+/// mixture of 1 / a_j and a polar density 1 / (2 pi R_d rho) around the foot of xo's
+/// perpendicular on the triangle's plane (rho the distance from that foot, R_d that of the
+/// farthest corner; polar points outside the triangle contribute 0), which bounds R / p
+/// (src/render/subsurface_reference.cpp).
 
 #include "shading/bssrdf/profile.h"
 

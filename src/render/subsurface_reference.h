@@ -14,12 +14,13 @@
 
 namespace dermis {
 
-/// Replaces `hits` by N = c.m.subsurface.reference_samples entry points drawn by area over
-/// the triangles of xo's subsurface set that come within Rmax of xo at xo's time (an Embree
-/// point query, Accel::set_triangles_near), each weighted A(xo, xi) R(|xo - xi|) /
-/// (N p(xi)); points outside the Rmax sphere are dropped (their integrand is 0). Sample k
-/// uses the probe dimension's pair (k = 0) or its k-th extra pair: x picks the triangle and,
-/// rescaled, the first barycentric warp, y the second.
+/// Replaces `hits` by N = c.m.subsurface.reference_samples entry points drawn over the
+/// triangles of xo's subsurface set that come within Rmax of xo at xo's time (an Embree
+/// point query, Accel::set_triangles_near) with the density p of shading/bssrdf/reference.h,
+/// each weighted A(xo, xi) R(|xo - xi|) / (N p(xi)); points outside the Rmax sphere are
+/// dropped (their integrand is 0). Sample k uses the probe dimension's pair (k = 0) or its
+/// k-th extra pair (x the triangle, y the strategy on a triangle touching xo) and its
+/// (N + k)-th extra pair for the point on the triangle.
 void sample_reference_hits(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHit>& hits);
 
 /// The negative control's factor r / r_disk for a probe hit at xi found by `seg` (see
