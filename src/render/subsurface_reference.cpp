@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "src/core/frame.h"
@@ -16,14 +17,15 @@ namespace dermis {
 namespace {
 
 /// The polar strategy's frame on a triangle's plane: the foot f of xo's perpendicular, two
-/// in-plane axes, and the radius R_d = the farthest corner from f, so that the disk of
-/// radius R_d around f covers the triangle.
+/// in-plane axes, and the radius R_d: the farthest corner from f, or Rmax if smaller, so
+/// that the disk of radius R_d around f covers the part of the triangle inside the Rmax
+/// sphere (the rest has no integrand).
 struct TrianglePolar {
   Vec3 foot, e1, e2;
   float radius = 0;
 };
 
-TrianglePolar triangle_polar(const SetTriangle& t, Vec3 xo) {
+TrianglePolar triangle_polar(const SetTriangle& t, Vec3 xo, float rmax) {
   TrianglePolar tp;
   Vec3 n = cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
   float len = length(n);
@@ -32,18 +34,24 @@ TrianglePolar triangle_polar(const SetTriangle& t, Vec3 xo) {
   tp.foot = xo - n * dot(n, xo - t.p[0]);
   orthonormal_basis(n, tp.e1, tp.e2);
   for (const Vec3& p : t.p) tp.radius = std::max(tp.radius, length(p - tp.foot));
+  tp.radius = std::min(tp.radius, rmax);
   return tp;
 }
 
 /// Density per unit area of the polar strategy at a point of the plane: the radius
-/// uniform in [0, R_d) and the angle uniform, 1 / (2 pi R_d rho); 0 beyond R_d. Why a second
-/// strategy: Burley's profile goes as 1 / r at xo, and uniform area sampling of a 1 / r
-/// peak has a (logarithmically) infinite variance; the mixture's density is at least half
-/// this one, which bounds R / p near xo.
+/// rho = R_d s^2 (s uniform: density 1 / (2 sqrt(rho R_d))) and the angle uniform,
+///   1 / (4 pi sqrt(R_d) rho^(3/2));
+/// 0 beyond R_d. Why a second strategy: Burley's profile goes as 1 / r at xo, and uniform
+/// area sampling of a 1 / r peak has a (logarithmically) infinite variance; the mixture's
+/// density is at least half this one, which bounds R / p near xo, and the squared warp
+/// keeps the samples near xo where the profile lives when the triangle is much larger.
 float polar_density(const TrianglePolar& tp, Vec3 x) {
   float rho = length(x - tp.foot);
-  if (!(tp.radius > 0) || !(rho > 0) || !(rho < tp.radius)) return 0;
-  return 1 / (2 * kPi * tp.radius * rho);
+  if (!(tp.radius > 0) || !(rho < tp.radius)) return 0;
+  // why: a point that rounds onto the foot has an infinite density (its weight is 0, not
+  // the profile's clamped peak over a finite density).
+  if (!(rho > 0)) return std::numeric_limits<float>::infinity();
+  return 1 / (4 * kPi * std::sqrt(tp.radius) * rho * std::sqrt(rho));
 }
 
 /// A uniform point on the triangle: barycentrics (u, v) of p1, p2 from (sqrt s1 (1 - s2),
@@ -57,7 +65,7 @@ std::optional<Vec2> uniform_on_triangle(Vec2 s) {
 /// outside the triangle.
 std::optional<Vec2> polar_on_triangle(const SetTriangle& t, const TrianglePolar& tp, Vec2 s) {
   if (!(tp.radius > 0)) return std::nullopt;
-  float rho = s.x * tp.radius, phi = 2 * kPi * s.y;
+  float rho = s.x * s.x * tp.radius, phi = 2 * kPi * s.y;
   Vec3 x = tp.foot + (tp.e1 * std::cos(phi) + tp.e2 * std::sin(phi)) * rho;
   Vec3 a = t.p[1] - t.p[0], b = t.p[2] - t.p[0], d = x - t.p[0];
   float aa = dot(a, a), ab = dot(a, b), bb = dot(b, b), da = dot(d, a), db = dot(d, b);
@@ -111,7 +119,7 @@ void sample_reference_hits(const ProbeContext& c, BounceSampler& bs, std::vector
     double area = cdf[j] - (j == 0 ? 0.0 : cdf[j - 1]);
     if (!(area > 0)) continue;
     area /= weight[j];
-    const TrianglePolar tp = triangle_polar(tris[j], c.xo.p);
+    const TrianglePolar tp = triangle_polar(tris[j], c.xo.p, rmax);
     // why: only the triangles that touch xo hold the profile's 1 / r peak; elsewhere R is
     // bounded and area sampling alone is better.
     const float alpha = tris[j].distance <= near ? 0.5f : 0.0f;

@@ -135,44 +135,49 @@ TEST(ReferenceEstimator, FlatSlabReturnsItsAlbedo) {
   // radiance albedo x pi / pi = albedo everywhere (the profile integrates to the albedo over
   // the plane): a closed form that involves no probe. The plane is 4 x 4, seen from above
   // across its central 1 x 1 (farther than Rmax from its edges), in cells of about two shape
-  // lengths d.
-  MaterialDesc m;
-  m.name = "sss";
-  m.type = MaterialType::Subsurface;
-  m.albedo = Rgb(0.7f, 0.56f, 0.42f);
-  m.subsurface.set_single(LobeKind::burley, Rgb(0.05f, 0.045f, 0.04f));
-  m.subsurface.boundary = BoundaryKind::lambert;
-  auto s = test::empty_scene(16, 16, 32, 6, {0, 10, 0.001f});
-  s->settings.max_depth = 1;
-  int mat = test::add_material(*s, m);
-  s->materials[size_t(mat)].subsurface.estimator = SubsurfaceEstimator::reference;
-  s->materials[size_t(mat)].subsurface.reference_samples = 16;
-  TriangleMesh plane;
-  const int n = 64;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) plane.positions.push_back({-2 + 4.0f * i / n, 0, -2 + 4.0f * j / n});
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + n + 2, d = a + n + 1;
-      plane.indices.insert(plane.indices.end(), {a, c, b, a, d, c});  // facing +y
+  // lengths d, and in cells of twenty (the whole profile on a few triangles: Burley's 1 / r
+  // peak is then the polar strategy's to sample).
+  for (int n : {64, 4}) {
+    SCOPED_TRACE("cells " + std::to_string(n) + " x " + std::to_string(n));
+    MaterialDesc m;
+    m.name = "sss";
+    m.type = MaterialType::Subsurface;
+    m.albedo = Rgb(0.7f, 0.56f, 0.42f);
+    m.subsurface.set_single(LobeKind::burley, Rgb(0.05f, 0.045f, 0.04f));
+    m.subsurface.boundary = BoundaryKind::lambert;
+    auto s = test::empty_scene(16, 16, 32, 6, {0, 10, 0.001f});
+    s->settings.max_depth = 1;
+    int mat = test::add_material(*s, m);
+    s->materials[size_t(mat)].subsurface.estimator = SubsurfaceEstimator::reference;
+    s->materials[size_t(mat)].subsurface.reference_samples = 16;
+    TriangleMesh plane;
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) plane.positions.push_back({-2 + 4.0f * i / n, 0, -2 + 4.0f * j / n});
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + n + 2, d = a + n + 1;
+        plane.indices.insert(plane.indices.end(), {a, c, b, a, d, c});  // facing +y
+      }
+    test::add_mesh(*s, std::move(plane), mat);
+    s->accel.commit();
+    LightDesc sun;
+    sun.type = LightType::Distant;
+    sun.direction = {0, -1, 0};
+    sun.angle_degrees = 0;
+    sun.intensity = kPi;
+    test::add_light(*s, sun);
+    ASSERT_GT(s->materials[size_t(mat)].profile_at({}, m.albedo.value).rmax(), 0.5f);
+    ASSERT_LT(s->materials[size_t(mat)].profile_at({}, m.albedo.value).rmax(), 1.4f);
+    Image img = render_frame(*s, {});
+    for (int c = 0; c < 3; ++c) {
+      MeanVar e;
+      for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) e.add(img.pixel(x, y)[c] - m.albedo.value[c]);
+      EXPECT_NEAR(e.mean, 0, 4 * e.std_error()) << "channel " << c;
+      // Power: 2 % of the albedo; 6 % on the coarse cells, the reference's worst case (a
+      // uniform point across a triangle twenty shape lengths wide, half of the time).
+      EXPECT_LT(4 * e.std_error(), (n > 8 ? 0.02 : 0.06) * m.albedo.value[c]) << "channel " << c;
     }
-  test::add_mesh(*s, std::move(plane), mat);
-  s->accel.commit();
-  LightDesc sun;
-  sun.type = LightType::Distant;
-  sun.direction = {0, -1, 0};
-  sun.angle_degrees = 0;
-  sun.intensity = kPi;
-  test::add_light(*s, sun);
-  ASSERT_GT(s->materials[size_t(mat)].profile_at({}, m.albedo.value).rmax(), 0.5f);
-  ASSERT_LT(s->materials[size_t(mat)].profile_at({}, m.albedo.value).rmax(), 1.4f);
-  Image img = render_frame(*s, {});
-  for (int c = 0; c < 3; ++c) {
-    MeanVar e;
-    for (int y = 0; y < img.height; ++y)
-      for (int x = 0; x < img.width; ++x) e.add(img.pixel(x, y)[c] - m.albedo.value[c]);
-    EXPECT_NEAR(e.mean, 0, 4 * e.std_error()) << "channel " << c;
-    EXPECT_LT(4 * e.std_error(), 0.02 * m.albedo.value[c]) << "channel " << c;
   }
 }
 
