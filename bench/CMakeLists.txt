@@ -19,3 +19,7 @@ target_link_libraries(bench_image_stats PRIVATE OpenImageIO::OpenImageIO)
 # Variance decomposition of the subsurface estimator on a shot (e.g. bench/cycles' head).
 add_executable(bench_sss_variance sss_variance.cpp)
 target_link_libraries(bench_sss_variance PRIVATE dermis_render dermis_scene dermis_io TBB::tbb)
+# The subsurface reference estimator against the probes (scenes shared with tests/render).
+add_executable(bench_sss_reference sss_reference_bench.cpp ${CMAKE_SOURCE_DIR}/tests/render/sss_shapes.cpp
+                                   ${CMAKE_SOURCE_DIR}/tests/render/test_scenes.cpp)
+target_link_libraries(bench_sss_reference PRIVATE dermis_render)

@@ -424,6 +424,116 @@ Vec3 Accel::position_at(const Hit& hit, float time) const {
   return q;
 }
 
+// Triangles of a subsurface set near a point (the subsurface reference estimator's
+// candidates): an Embree point query visits every primitive of the set's probe scene whose
+// bounds meet the query sphere at the query's time; each is then tested exactly in world
+// space at that time.
+
+namespace {
+
+struct NearQuery {
+  const std::vector<Object>* objects;
+  Vec3 center;
+  float radius;
+  float time;
+  std::vector<SetTriangle>* out;
+  // The last instanced object's transform at `time` (the instance's TRS interpolated as
+  // Accel::surface does), computed once per object rather than per triangle.
+  unsigned cached = ~0u;
+  Transform xf;
+};
+
+bool collect_near(RTCPointQueryFunctionArguments* args) {
+  auto* q = static_cast<NearQuery*>(args->userPtr);
+  // Inside an instance the geometry id is the child scene's (0); the object is the instance.
+  unsigned object = args->context->instStackSize > 0 ? args->context->instID[0] : args->geomID;
+  if (object >= q->objects->size()) return false;
+  SetTriangle t;
+  t.object = object;
+  t.prim = args->primID;
+  const Object& o = (*q->objects)[object];
+  corners_at(o.mesh, t.prim, q->time, t.p);
+  if (!o.steps.empty()) {
+    if (q->cached != object) {
+      q->xf = interpolate_steps(o.steps, q->time).transform();
+      q->cached = object;
+    }
+    for (Vec3& c : t.p) c = q->xf.point(c);
+  }
+  t.distance = length(closest_point_on_triangle(q->center, t.p[0], t.p[1], t.p[2]) - q->center);
+  if (t.distance <= q->radius) q->out->push_back(t);
+  return false;  // the query radius is left as it is
+}
+
+}  // namespace
+
+Vec3 closest_point_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
+  // Which Voronoi region of the triangle p lies in, from the dot products of p with the
+  // edges: a vertex region, an edge region, else the face (C. Ericson, "Real-Time Collision
+  // Detection", 2005, sec. 5.1.5).
+  auto by_regions = [&]() -> Vec3 {
+    Vec3 ab = b - a, ac = c - a, ap = p - a;
+    float d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return a;
+    Vec3 bp = p - b;
+    float d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return b;
+    float vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+    Vec3 cp = p - c;
+    float d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return c;
+    float vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+    float va = d3 * d6 - d5 * d4;
+    if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    float sum = va + vb + vc;
+    return a + ab * (vb / sum) + ac * (vc / sum);
+  };
+  Vec3 q = by_regions();
+  if (is_finite(q)) return q;
+  // A degenerate triangle (0 / 0 above): the nearest point of its three edges.
+  auto on_segment = [&](Vec3 s0, Vec3 s1) {
+    Vec3 e = s1 - s0;
+    float l2 = dot(e, e);
+    return s0 + e * (l2 > 0 ? std::clamp(dot(p - s0, e) / l2, 0.0f, 1.0f) : 0.0f);
+  };
+  Vec3 best = on_segment(a, b);
+  for (Vec3 e : {on_segment(b, c), on_segment(c, a)})
+    if (length_squared(e - p) < length_squared(best - p)) best = e;
+  return best;
+}
+
+void Accel::set_triangles_near(uint32_t set, Vec3 center, float radius, float time,
+                               std::vector<SetTriangle>& out) const {
+  out.clear();
+  if (set >= impl_->probe_scenes.size() || !impl_->probe_scenes[set] || !(radius >= 0)) return;
+  NearQuery nq{&impl_->objects, center, radius, std::clamp(time, 0.0f, 1.0f), &out};
+  RTCPointQuery q;
+  q.x = center.x;
+  q.y = center.y;
+  q.z = center.z;
+  // why: Embree culls with its own interpolation of instance motion; a slightly larger
+  // query keeps a triangle that touches the sphere by a rounding error, and the exact test
+  // above decides.
+  q.radius = radius * (1 + 1e-3f) + 1e-6f;
+  q.time = nq.time;
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  rtcPointQuery(impl_->probe_scenes[set], &q, &ctx, collect_near, &nq);
+  // Determinism: Embree visits primitives in traversal order, and a primitive referenced
+  // by two leaves would be visited twice. Sorted by a (object, prim) key with the index.
+  static thread_local std::vector<std::pair<uint64_t, uint32_t>> keys;
+  static thread_local std::vector<SetTriangle> sorted;
+  keys.clear();
+  for (size_t i = 0; i < out.size(); ++i) keys.push_back({uint64_t(out[i].object) << 32 | out[i].prim, uint32_t(i)});
+  std::sort(keys.begin(), keys.end());
+  sorted.clear();
+  for (size_t i = 0; i < keys.size(); ++i)
+    if (i == 0 || keys[i].first != keys[i - 1].first) sorted.push_back(out[keys[i].second]);
+  out.swap(sorted);
+}
+
 const TriangleMesh& Accel::mesh(uint32_t id) const {
   DERMIS_CHECK(id < impl_->objects.size());
   return impl_->objects[id].mesh;
