@@ -3,14 +3,16 @@
 //     half, MIP-mapped) and the same file found in the cache by a second system;
 //  2. the painted head of examples/06_painted_head rendered with its UDIM albedo and bump
 //     textures, with the albedo texture only, and with constant inputs (the paint's mean):
-//     render time ratios and texture lookups per second of render;
+//     render time ratios (fastest of --repeats interleaved renders) and texture lookups per
+//     second of render; the textured render again with render.texture_cache_mb 16;
 //  3. the tile cache bound: random point lookups over the 2048^2 texture (every MIP-0 tile
 //     in turn) with a 16 MiB and a 1024 MiB cache: lookups per second, OIIO's peak cache
 //     memory against the bound, and the bytes read from disk.
 //
-//   bench_texture [--res WxH] [--spp N] [--threads N] [--cache DIR]
+//   bench_texture [--res WxH] [--spp N] [--repeats N] [--threads N] [--cache DIR]
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -111,14 +113,13 @@ Rgb mean_albedo(const std::string& config, const std::string& cache, const std::
 
 /// Random point lookups (zero footprint: MIP level 0) over the whole texture.
 void lookups_bench(const std::string& config, const std::string& cache, const std::string& png, int cache_mb,
-                   int threads) {
+                   int threads, int per_thread) {
   TextureSystemOptions o;
   o.ocio_config = config;
   o.cache_dir = cache;
   o.cache_mb = cache_mb;
   TextureSystem ts(o);
   auto tex = ts.open(image_desc(png));
-  const int per_thread = 2'000'000;
   auto t0 = Clock::now();
   std::vector<std::thread> pool;
   std::vector<float> sink(size_t(threads), 0.0f);
@@ -142,7 +143,7 @@ void lookups_bench(const std::string& config, const std::string& cache, const st
 }  // namespace
 
 int main(int argc, char** argv) {
-  int w = 240, h = 240, spp = 16, threads = int(std::thread::hardware_concurrency());
+  int w = 240, h = 240, spp = 16, repeats = 3, threads = int(std::thread::hardware_concurrency());
   std::string cache = (fs::temp_directory_path() / ("dermis-bench-textures-" + std::to_string(::getpid()))).string();
   bool keep_cache = false;
   for (int i = 1; i < argc; ++i) {
@@ -151,12 +152,14 @@ int main(int argc, char** argv) {
       std::sscanf(argv[++i], "%dx%d", &w, &h);
     else if (a == "--spp" && i + 1 < argc)
       spp = std::atoi(argv[++i]);
+    else if (a == "--repeats" && i + 1 < argc)
+      repeats = std::max(1, std::atoi(argv[++i]));
     else if (a == "--threads" && i + 1 < argc)
       threads = std::atoi(argv[++i]);
     else if (a == "--cache" && i + 1 < argc)
       cache = argv[++i], keep_cache = true;
     else {
-      std::fprintf(stderr, "usage: bench_texture [--res WxH] [--spp N] [--threads N] [--cache DIR]\n");
+      std::fprintf(stderr, "usage: bench_texture [--res WxH] [--spp N] [--repeats N] [--threads N] [--cache DIR]\n");
       return 2;
     }
   }
@@ -196,23 +199,43 @@ int main(int argc, char** argv) {
   const Shot albedo_only = constant_inputs(shot, mean, true);
   const Shot constant = constant_inputs(shot, mean, false);
   render(constant, config, cache, threads);  // warm-up: meshes, conversions, caches
-  RenderFigures c = render(constant, config, cache, threads);
-  RenderFigures a = render(albedo_only, config, cache, threads);
-  RenderFigures t = render(shot, config, cache, threads);
+  render(shot, config, cache, threads);
+  // why: the machine may be shared: each variant is rendered `repeats` times, interleaved,
+  // and its fastest render counts.
+  RenderFigures c, a, t;
+  for (int r = 0; r < repeats; ++r) {
+    auto keep_min = [](RenderFigures& best, RenderFigures f) {
+      if (best.seconds == 0 || f.seconds < best.seconds) best = f;
+    };
+    keep_min(c, render(constant, config, cache, threads));
+    keep_min(a, render(albedo_only, config, cache, threads));
+    keep_min(t, render(shot, config, cache, threads));
+  }
   const double samples = double(w) * h * spp;
-  std::printf("painted head %dx%d at %d spp:\n", w, h, spp);
+  std::printf("painted head %dx%d at %d spp (fastest of %d renders each):\n", w, h, spp, repeats);
   std::printf("  constant inputs:        %7.3f s  1.000x\n", c.seconds);
   std::printf("  albedo texture:         %7.3f s  %.3fx  %6.2f M lookups/s (%.1f per sample)\n", a.seconds,
               a.seconds / c.seconds, double(a.lookups) / a.seconds * 1e-6, double(a.lookups) / samples);
   std::printf("  albedo + bump textures: %7.3f s  %.3fx  %6.2f M lookups/s (%.1f per sample), peak cache %.1f MiB\n",
               t.seconds, t.seconds / c.seconds, double(t.lookups) / t.seconds * 1e-6, double(t.lookups) / samples,
               double(t.stats.cache_memory_peak_bytes) / (1 << 20));
+  {
+    Shot small = shot;
+    small.render.texture_cache_mb = 16;  // the smallest bound a shot accepts
+    RenderFigures f = render(small, config, cache, threads);
+    std::printf("  albedo + bump, render.texture_cache_mb 16: %7.3f s, peak cache memory %.1f MiB (bound %d MiB), "
+                "%.1f MiB read from disk\n",
+                f.seconds, double(f.stats.cache_memory_peak_bytes) / (1 << 20), f.stats.cache_mb,
+                double(f.stats.bytes_read) / (1 << 20));
+  }
 
   // 3. The cache bound.
   std::printf("random point lookups over the 2048^2 texture (%.0f MiB of half texels with its MIP levels):\n",
               2048.0 * 2048 * 3 * 2 * 4 / 3 / (1 << 20));
-  lookups_bench(config, cache, png, 16, threads);
-  lookups_bench(config, cache, png, 1024, threads);
+  // why: with 16 MiB for 24 MiB of MIP-0 tiles, random lookups miss almost always (each a
+  // tile read from disk): fewer of them show the bound as well.
+  lookups_bench(config, cache, png, 16, threads, 200'000);
+  lookups_bench(config, cache, png, 1024, threads, 2'000'000);
   if (!keep_cache) fs::remove_all(cache);
   return 0;
 }
