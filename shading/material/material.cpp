@@ -47,13 +47,9 @@ Vec3 Material::shading_normal(const ShadingPoint& sp) const {
   // why: a zero footprint (or an exactly aligned one) would divide by zero.
   du = std::max(du, 1.0f / 2048);
   dv = std::max(dv, 1.0f / 2048);
-  TextureContext c = sp.texture();
-  float h = bump.eval(c);
-  TextureContext cu = c, cv = c;
-  cu.uv.x += du;
-  cv.uv.y += dv;
-  float dhdu = bump_scale * (bump.eval(cu) - h) / du;
-  float dhdv = bump_scale * (bump.eval(cv) - h) / dv;
+  Vec2 grad;
+  bump.eval_gradient(sp.texture(), {du, dv}, grad);
+  const float dhdu = bump_scale * grad.x, dhdv = bump_scale * grad.y;
   Vec3 n = cross(sp.dpdu + sp.ns * dhdu, sp.dpdv + sp.ns * dhdv);
   float l = length(n);
   if (!(l > 0) || !std::isfinite(l)) return sp.ns;

@@ -29,6 +29,17 @@ class Texture {
   virtual Rgb rgb(const TextureContext& ctx) const = 0;
   /// Filtered scalar at the context: the first channel.
   virtual float scalar(const TextureContext& ctx) const = 0;
+  /// The filtered scalar and its gradient in uv (d/du, d/dv) at the context, for bump
+  /// mapping. This default differences scalar() forward over `step` (du, dv: two more
+  /// lookups); an image texture returns its filter's own derivatives from one lookup.
+  virtual float scalar_gradient(const TextureContext& ctx, Vec2 step, Vec2& grad) const {
+    const float h = scalar(ctx);
+    TextureContext cu = ctx, cv = ctx;
+    cu.uv.x += step.x;
+    cv.uv.y += step.y;
+    grad = {(scalar(cu) - h) / step.x, (scalar(cv) - h) / step.y};
+    return h;
+  }
 };
 
 /// A colour input of a material: a constant, or a texture.
@@ -47,6 +58,14 @@ struct FloatInput {
 
   bool is_constant() const { return !texture; }
   float eval(const TextureContext& ctx) const { return texture ? texture->scalar(ctx) : value; }
+  /// The value and its uv gradient (Texture::scalar_gradient; zero for a constant).
+  float eval_gradient(const TextureContext& ctx, Vec2 step, Vec2& grad) const {
+    if (!texture) {
+      grad = {0, 0};
+      return value;
+    }
+    return texture->scalar_gradient(ctx, step, grad);
+  }
 };
 
 /// A procedural checker in UV space: `scale` squares per UV unit, alternating colours `a`

@@ -254,9 +254,17 @@ class OiioTexture final : public Texture {
     lookup(ctx, 1, &v);
     return v;
   }
+  // why: OpenImageIO filters the derivatives with the value, so a bump costs one lookup
+  // instead of three; ds/du = 1 and dt/dv = -1 (t = 1 - v, also within a UDIM tile).
+  float scalar_gradient(const TextureContext& ctx, Vec2, Vec2& grad) const override {
+    float v = 0, dvds = 0, dvdt = 0;
+    lookup(ctx, 1, &v, &dvds, &dvdt);
+    grad = {dvds, -dvdt};
+    return v;
+  }
 
  private:
-  void lookup(const TextureContext& ctx, int n, float* out) const {
+  void lookup(const TextureContext& ctx, int n, float* out, float* dds = nullptr, float* ddt = nullptr) const {
     sys_->lookups.add();
     const float u = ctx.uv.x, v = ctx.uv.y;
     if (!std::isfinite(u) || !std::isfinite(v)) return;
@@ -275,8 +283,10 @@ class OiioTexture final : public Texture {
     OIIO::TextureOpt opt = opt_;
     OIIO::TextureSystem* ts = sys_->ts;
     OIIO::TextureSystem::Perthread* pt = ts->get_perthread_info();
-    if (!ts->texture(h, pt, opt, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x, -ctx.duvdy.y, n, out)) {
+    if (!ts->texture(h, pt, opt, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt)) {
       for (int i = 0; i < n; ++i) out[i] = 0;
+      if (dds) *dds = 0;
+      if (ddt) *ddt = 0;
       sys_->record_error(ts->geterror());
     }
   }

@@ -160,6 +160,40 @@ TEST(TextureSystem, VRunsUpTheImage) {
   EXPECT_NEAR(bottom.r, 0.0f, 1e-3f);
 }
 
+TEST(TextureSystem, BumpGradientComesFromOneFilteredLookup) {
+  TempDir dir;
+  // h(u, v) = 0.5 u + 0.25 v^2 (v up: row 0 is v = 1), raw float texels.
+  const int n = 128;
+  std::vector<float> px(size_t(n) * n * 3);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const float u = (float(x) + 0.5f) / float(n), v = 1.0f - (float(y) + 0.5f) / float(n);
+      for (int c = 0; c < 3; ++c) px[(size_t(y) * n + x) * 3 + c] = 0.5f * u + 0.25f * v * v;
+    }
+  write_image(dir / "ramp.exr", n, n, 3, px, OIIO::TypeDesc::FLOAT);
+  TextureSystem sys(options(dir));
+  auto tex = sys.open(image(dir / "ramp.exr", "Raw", TextureWrap::Clamp));
+  const uint64_t before = sys.lookups();
+  int points = 0;
+  for (float u : {0.2f, 0.45f, 0.7f})
+    for (float v : {0.25f, 0.5f, 0.8f}) {
+      TextureContext c{{u, v}, {1.0f / n, 0}, {0, 1.0f / n}};
+      Vec2 g, fd;
+      const float h = tex->scalar_gradient(c, {1.0f / n, 1.0f / n}, g);
+      EXPECT_NEAR(h, 0.5f * u + 0.25f * v * v, 2e-3f) << u << " " << v;
+      // The closed form (v increases upwards: the sign of OIIO's t is undone).
+      EXPECT_NEAR(g.x, 0.5f, 0.02f) << u << " " << v;
+      EXPECT_NEAR(g.y, 0.5f * v, 0.02f) << u << " " << v;
+      // The same as the generic forward differences over a texel.
+      tex->Texture::scalar_gradient(c, {1.0f / n, 1.0f / n}, fd);
+      EXPECT_NEAR(g.x, fd.x, 0.02f);
+      EXPECT_NEAR(g.y, fd.y, 0.02f);
+      ++points;
+    }
+  // One lookup per gradient, three per forward difference.
+  EXPECT_EQ(sys.lookups() - before, uint64_t(points * (1 + 3)));
+}
+
 /// UDIM tile `tile` of a constant colour, optionally white in its top half.
 void write_tile(const TempDir& dir, const std::string& stem, int tile, Rgb c, bool white_top = false) {
   std::vector<float> px(32 * 32 * 3);
