@@ -123,7 +123,8 @@ TEST(ReferenceNegativeControl, RadialDiskWeightsDisagreeWithTheReferenceOnCurved
     Image ref = render(shape, SssMotion::still, reference_variant(), kRefSpp);
     SssVariant radial;
     radial.radial_disk_weight = true;
-    RegionStats all = test::image_stats(render(shape, SssMotion::still, radial, kProbeSpp), ref);
+    // The radial weights are heavy-tailed (r / r_disk is unbounded): four times the samples.
+    RegionStats all = test::image_stats(render(shape, SssMotion::still, radial, 4 * kProbeSpp), ref);
     for (int c = 0; c < 3; ++c)
       EXPECT_GT(all.diff[c].mean, 6 * all.diff[c].std_error())
           << test::shape_name(shape) << " channel " << c << ": " << describe(all.diff[c], all.b[c]);
