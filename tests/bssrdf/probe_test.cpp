@@ -55,7 +55,7 @@ TEST(SampleProbe, SegmentIsAChordParallelToTheAxis) {
 TEST(SampleProbe, NormalProbabilitySetsTheAxisFrequenciesAndKeepsTheRescaledNumber) {
   RgbProfile p = test::three_lobe_profile();
   Frame f;
-  for (float pn : {ProbeOptions::kSeedNormalProbability, 0.75f, 0.2f}) {
+  for (float pn : {ProbeOptions::kSeedNormalProbability, 0.75f, ProbeOptions::kMaterialNormalProbability, 0.2f}) {
     ProbeOptions o;
     o.normal_probability = pn;
     double want[3] = {0.5 * (1 - pn), 0.5 * (1 - pn), pn};
@@ -353,7 +353,7 @@ TEST_P(ProbeEstimators, AreaAndUnbiasedForOtherNormalProbabilities) {
   double area = s.shape->area_in_ball(s.xo, R);
   std::array<MeanVar, 3> ref = reference(s, p, 1000000, 202);
   uint64_t seed = 2000;
-  for (float pn : {0.75f, 0.2f})
+  for (float pn : {0.75f, ProbeOptions::kMaterialNormalProbability, 0.2f})
     for (MisHeuristic h : {MisHeuristic::balance, MisHeuristic::power}) {
       ProbeOptions o;
       o.normal_probability = pn;
