@@ -64,13 +64,14 @@ struct ProbeOptions {
   /// kMaterialNormalProbability instead (SubsurfaceDesc).
   float normal_probability = kSeedNormalProbability;
   static constexpr float kSeedNormalProbability = 0.5f;
-  /// The subsurface material's default p_n, 7/8: measured better than the seed's 1/2 and
-  /// than 3/4 on bench/cycles' head, static and moving (bench/cycles/RESULTS.md). Flat ground
-  /// is most of a smooth object, and there a normal probe carries 1 / p_n times the ideal
-  /// weight while a tangent probe finds almost nothing, so the per-sample variance falls by
-  /// about 2x from the seed's; steep regions pay: their tangent probes, 1/16 each instead of
-  /// 1/4, carry four times the weight (the head's ears and nose included, it still wins).
-  static constexpr float kMaterialNormalProbability = 0.875f;
+  /// The subsurface material's default p_n, 3/4: measured better than the seed's 1/2 on
+  /// bench/cycles' head, static and moving (bench/cycles/RESULTS.md). Flat ground is most of
+  /// a smooth object, and there a normal probe carries 1 / p_n times the ideal weight while a
+  /// tangent probe finds almost nothing, so the per-sample variance falls by about 2x; steep
+  /// regions pay: their tangent probes, 1/8 each instead of 1/4, carry twice the weight. It also keeps
+  /// the normal probes' three channel intervals of u1 dyadic ([1/4, 1/2), [1/2, 3/4),
+  /// [3/4, 1)), so each channel's probes stay an exact (0,2)-net of the pixel's samples.
+  static constexpr float kMaterialNormalProbability = 0.75f;
 };
 
 /// Axis indices of the shading frame: 0 = s (King et al.'s u), 1 = t (v), 2 = n.

@@ -24,7 +24,7 @@ TEST(SubsurfaceKeys, DefaultsAndEveryKey) {
   EXPECT_FLOAT_EQ(m0.subsurface.albedo_blur, 0.5f);
   EXPECT_FALSE(m0.subsurface.coat);
   EXPECT_EQ(d.render.aovs, std::vector<std::string>{"sss"});
-  EXPECT_FLOAT_EQ(m0.subsurface.options.normal_probability, 0.875f);
+  EXPECT_FLOAT_EQ(m0.subsurface.options.normal_probability, 0.75f);
   EXPECT_FLOAT_EQ(ProbeOptions::kSeedNormalProbability, 0.5f);  // King et al.'s u 1/4, v 1/4, n 1/2
   Shot pn = test::parse(with_material(R"({"type": "subsurface", "probe_normal_probability": 0.5})"));
   EXPECT_FLOAT_EQ(pn.materials[0].subsurface.options.normal_probability, 0.5f);
