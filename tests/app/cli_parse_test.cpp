@@ -106,7 +106,8 @@ TEST(ParseCli, RenderWithEveryOption) {
 }
 
 TEST(ParseCli, Defaults) {
-  const RenderCommand& c = render_of(parse({"render", "s.json"}));
+  const ParseResult r = parse({"render", "s.json"});  // why: render_of returns into r
+  const RenderCommand& c = render_of(r);
   EXPECT_FALSE(c.overrides.spp || c.overrides.width || c.overrides.seed || c.overrides.output);
   EXPECT_TRUE(c.overrides.frames.empty());
   EXPECT_TRUE(c.preview && c.contact_sheet);
