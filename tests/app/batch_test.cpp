@@ -321,6 +321,10 @@ TEST(Failures, AFrameThatCannotBeWrittenIsNamedAndTheOthersComplete) {
   ASSERT_TRUE(wait_for([&] { return fs::exists(s / "f.0001.exr") || !run.running(); }, 120));
   fs::create_directories(s / "f.0004.exr");
   const int code = run.wait();
+  // why a skip: the folder is made while the renderer runs; on a fast (or idle) machine the
+  // renderer can finish every frame before this thread gets there, and then nothing is
+  // left to fail. That race says nothing about the behaviour under test, so it is reported
+  // as skipped rather than passed; every other outcome is asserted below.
   if (fs::is_directory(s / "f.0004.exr") && code == 0) GTEST_SKIP() << "frame 4 was written before the folder";
   EXPECT_EQ(code, 1) << run.err();
   EXPECT_NE(run.err().find("frame 4 failed"), std::string::npos) << run.err();

@@ -75,6 +75,8 @@ class LocalSlurm : public ::testing::Test {
     }
   }
   void SetUp() override {
+    // why a skip: without root or without installable Slurm packages no cluster can run
+    // here (the reason is printed); a cluster that fails to start is an error, not a skip.
     if (!skip_.empty()) GTEST_SKIP() << skip_;
     ASSERT_TRUE(start_error_.empty()) << start_error_;
   }

@@ -464,6 +464,8 @@ TEST(NonManifoldCorpus, SubsurfaceProbesSeeEveryFace) {
 
 TEST(OpenSubdivRegressionShapes, EveryShapeButTheHierarchicalEditsTessellatesAsOpenSubdivRefines) {
   const char* dir = std::getenv("DERMIS_OSD_SHAPES");
+  // why a skip: OpenSubdiv's regression shapes are not part of this repository or of
+  // Debian's packages; the test runs when a folder of them is given (see the header).
   if (!dir) GTEST_SKIP() << "set DERMIS_OSD_SHAPES to a folder written by tests/subdiv/osd_regression_shapes.py";
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir))
