@@ -23,6 +23,7 @@ Light::Light(const LightDesc& d, const Image* map) : type_(d.type), L_(d.color *
       // why: 1e-5 of the edge lengths (0.0006 degrees) is far below what a user means as a
       // parallelogram and above the rounding of edges typed as perpendicular.
       rectangle_ = std::abs(dot(eu_, ev_)) <= 1e-5f * length(eu_) * length(ev_);
+      if (rectangle_) rect_edges_ = SphericalRectangle::edges(corner_, eu_, ev_);
       break;
     }
     case LightType::Sphere:
@@ -115,7 +116,7 @@ std::optional<LightSample> Light::sample(Vec3 p, Vec2 u) const {
       float side = dot(p - corner_, n_);
       if (!two_sided_ && !(side > 0)) return std::nullopt;
       if (rectangle_ && !area_only_) {
-        SphericalRectangle sr(p, corner_, eu_, ev_);
+        SphericalRectangle sr(p, rect_edges_);
         double S = sr.solid_angle();
         if (S >= SphericalRectangle::kMinSolidAngle) {
           Vec3 w = sr.sample(u.x, u.y) - p;
@@ -179,7 +180,7 @@ float Light::pdf(Vec3 p, Vec3 wi, float t) const {
     case LightType::Quad: {
       if (!two_sided_ && !(dot(p - corner_, n_) > 0)) return 0.0f;
       if (rectangle_ && !area_only_) {
-        double S = SphericalRectangle(p, corner_, eu_, ev_).solid_angle();
+        double S = SphericalRectangle(p, rect_edges_).solid_angle();
         if (S >= SphericalRectangle::kMinSolidAngle) return float(1 / S);
       }
       float cos_l = std::abs(dot(wi, n_));

@@ -23,6 +23,7 @@
 #include "src/core/ray.h"
 #include "src/core/rgb.h"
 #include "src/core/sampling.h"
+#include "src/render/spherical_rectangle.h"
 #include "src/scene/shot.h"
 
 namespace dermis {
@@ -119,6 +120,7 @@ class Light {
   float area_ = 0;
   bool two_sided_ = false;
   bool rectangle_ = false;
+  SphericalRectangle::Edges rect_edges_{};  ///< when rectangle_
   bool area_only_ = false;
   // sphere
   Vec3 center_;

@@ -15,21 +15,25 @@ V vsub(V a, V b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 double vdot(V a, V b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 V vcross(V a, V b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 V vscale(V a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-V vnormalize(V a) {
-  double l = std::sqrt(vdot(a, a));
-  return l > 0 ? vscale(a, 1 / l) : V{0, 0, 0};
-}
 V to_d(Vec3 v) { return {v.x, v.y, v.z}; }
 
 }  // namespace
 
-SphericalRectangle::SphericalRectangle(Vec3 o, Vec3 corner, Vec3 edge_u, Vec3 edge_v) {
+SphericalRectangle::Edges SphericalRectangle::edges(Vec3 corner, Vec3 edge_u, Vec3 edge_v) {
   V ex = to_d(edge_u), ey = to_d(edge_v);
   double exl = std::sqrt(vdot(ex, ex)), eyl = std::sqrt(vdot(ey, ey));
-  V oo = to_d(o);
   V x = vscale(ex, 1 / exl), y = vscale(ey, 1 / eyl);
   V z = vcross(x, y);
-  V d = vsub(to_d(corner), oo);
+  return Edges{{x.x, x.y, x.z}, {y.x, y.y, y.z}, {z.x, z.y, z.z}, exl, eyl, corner};
+}
+
+SphericalRectangle::SphericalRectangle(Vec3 o, Vec3 corner, Vec3 edge_u, Vec3 edge_v)
+    : SphericalRectangle(o, edges(corner, edge_u, edge_v)) {}
+
+SphericalRectangle::SphericalRectangle(Vec3 o, const Edges& e) {
+  V oo = to_d(o);
+  V x{e.x[0], e.x[1], e.x[2]}, y{e.y[0], e.y[1], e.y[2]}, z{e.z[0], e.z[1], e.z[2]};
+  V d = vsub(to_d(e.corner), oo);
   double z0 = vdot(d, z);
   // The local frame has the rectangle on its -z side.
   if (z0 > 0) {
@@ -42,8 +46,8 @@ SphericalRectangle::SphericalRectangle(Vec3 o, Vec3 corner, Vec3 edge_u, Vec3 ed
   z_ = {z.x, z.y, z.z};
   x0_ = vdot(d, x);
   y0_ = vdot(d, y);
-  x1_ = x0_ + exl;
-  y1_ = y0_ + eyl;
+  x1_ = x0_ + e.ex_length;
+  y1_ = y0_ + e.ey_length;
   z0_ = z0;
   S_ = 0;
   if (!(z0 < 0)) return;  // o in the plane: the rectangle is seen edge-on
@@ -67,14 +71,16 @@ Vec3 SphericalRectangle::sample(double u1, double u2) const {
   // y1 edge's, n3: the x0 edge's); the internal angles g2, g3 at the x0 edge give
   // k = 2 pi - g2 - g3 (Ureña et al., section 3), used here through its cosine and sine
   // only (no acos).
-  V v00{x0_, y0_, z0_}, v01{x0_, y1_, z0_}, v10{x1_, y0_, z0_}, v11{x1_, y1_, z0_};
-  V n0 = vnormalize(vcross(v00, v10));
-  V n2 = vnormalize(vcross(v11, v01));
-  V n3 = vnormalize(vcross(v01, v00));
-  double c2 = std::clamp(-vdot(n2, n3), -1.0, 1.0), c3 = std::clamp(-vdot(n3, n0), -1.0, 1.0);
+  // The rectangle's corners are (x0|x1, y0|y1, z0) in its local frame, so the normals of
+  // the planes through o and its edges have closed forms (Urena et al., section 3): n0 =
+  // (0, z0, -y0), n2 = (0, -z0, y1), n3 = (z0, 0, -x0), each over its length.
+  double l0 = std::sqrt(z0_ * z0_ + y0_ * y0_), l2 = std::sqrt(z0_ * z0_ + y1_ * y1_);
+  double l3 = std::sqrt(z0_ * z0_ + x0_ * x0_);
+  // -n2.n3 = -(y1 x0) / (l2 l3) and -n3.n0 = -(x0 y0) / (l3 l0) with the signs above.
+  double c2 = std::clamp(x0_ * y1_ / (l2 * l3), -1.0, 1.0), c3 = std::clamp(-x0_ * y0_ / (l3 * l0), -1.0, 1.0);
   double s2 = std::sqrt(1 - c2 * c2), s3 = std::sqrt(1 - c3 * c3);
   double cos_k = c2 * c3 - s2 * s3, sin_k = -(s2 * c3 + c2 * s3);
-  double b0 = n0.z, b1 = n2.z;
+  double b0 = -y0_ / l0, b1 = y1_ / l2;  // n0.z, n2.z
   // First the x coordinate: the sub-rectangle [x0, xu] covers the fraction u1 of S, at the
   // angle au = u1 S + k.
   double cs = std::cos(u1 * S_), sn = std::sin(u1 * S_);

@@ -33,6 +33,17 @@ class SphericalRectangle {
   /// rectangle's plane.
   SphericalRectangle(Vec3 o, Vec3 corner, Vec3 edge_u, Vec3 edge_v);
 
+  /// What does not depend on the point: the rectangle's unit edge directions, their normal
+  /// and the edge lengths, computed once per light rather than once per shading point.
+  struct Edges {
+    double x[3], y[3], z[3];
+    double ex_length, ey_length;
+    Vec3 corner;
+  };
+  static Edges edges(Vec3 corner, Vec3 edge_u, Vec3 edge_v);
+  /// The same rectangle as the constructor above, from its precomputed edges.
+  SphericalRectangle(Vec3 o, const Edges& e);
+
   /// Solid angle of the rectangle seen from o, in steradians.
   double solid_angle() const { return S_; }
   /// The point of the rectangle whose direction from o is the image of u; uniform in
