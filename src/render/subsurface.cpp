@@ -71,7 +71,8 @@ Scatter scatter_coat(const RenderScene& s, const DielectricCoat& coat, const Sha
 
 /// Trace one probe against the set's surfaces at the ray's time; append every hit with its
 /// weight to `out`.
-void trace_probe(const ProbeContext& c, const ProbeSegment& seg, std::vector<ProbeHit>& out, uint64_t& rays) {
+void trace_probe(const ProbeContext& c, const ProbeSegment& seg, uint32_t probe_index, std::vector<ProbeHit>& out,
+                 uint64_t& rays) {
   Vec3 d = seg.end - seg.start;
   float len = length(d);
   if (!(len > 0)) return;
@@ -79,6 +80,7 @@ void trace_probe(const ProbeContext& c, const ProbeSegment& seg, std::vector<Pro
   static thread_local std::vector<Hit> hits;
   c.s.accel.probe(c.m.subsurface.set, r, hits);
   ++rays;
+  uint32_t along = 0;  // hits of this probe kept so far
   for (const Hit& h : hits) {
     // The exit faces out on the side the path entered from (in the mesh's orientation).
     ShadingPoint sp = make_probe_point(c.s, h, r, c.xo.side, c.cone_width);
@@ -91,7 +93,7 @@ void trace_probe(const ProbeContext& c, const ProbeSegment& seg, std::vector<Pro
     Rgb a_i = mi.albedo_at(sp.texture());
     Rgb weight = c.m.blended_albedo(c.albedo, a_i) * c.profile.shape(length(c.xo.p - sp.p)) * w;
     if (weight.is_black() || !weight.is_finite()) continue;
-    out.push_back({sp, &mi, weight});
+    out.push_back({sp, &mi, weight, probe_index * ProbeHit::kHitStreams + std::min(along++, ProbeHit::kHitStreams - 1)});
   }
 }
 
@@ -101,14 +103,17 @@ void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHi
   const ProbeOptions& o = c.m.subsurface.options;
   Vec2 u = bs.get(BounceDim::probe);
   if (o.axes != ProbeAxes::split) {
-    if (auto seg = sample_probe(c.xo.p, c.frame, c.profile, u.x, u.y, o)) trace_probe(c, *seg, hits, rays);
+    if (auto seg = sample_probe(c.xo.p, c.frame, c.profile, u.x, u.y, o)) trace_probe(c, *seg, 0, hits, rays);
     return;
   }
-  // One probe along each axis; the tangent axes take digitally shifted copies of the pair
-  // (a shift common to the pixel's samples, so that each stays stratified across them).
-  for (int a = 0; a < 3; ++a) {
+  // One probe along each axis, the normal first (probe 0: its hits take the plain light
+  // pairs); the tangent axes take digitally shifted copies of the pair (a shift common to the
+  // pixel's samples, so that each stays stratified across them).
+  const int order[3] = {2, 0, 1};
+  for (uint32_t k = 0; k < 3; ++k) {
+    int a = order[k];
     Vec2 ua = a == 2 ? u : bs.shifted(BounceDim::probe, uint32_t(1 + a));
-    if (auto seg = sample_probe_along(c.xo.p, c.frame, c.profile, a, ua.x, ua.y, o)) trace_probe(c, *seg, hits, rays);
+    if (auto seg = sample_probe_along(c.xo.p, c.frame, c.profile, a, ua.x, ua.y, o)) trace_probe(c, *seg, k, hits, rays);
   }
 }
 
@@ -157,8 +162,9 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   for (size_t i = first; i < last; ++i) {
     const ProbeHit& h = hits[i];
     // Later hits: digitally shifted copies of the same low-discrepancy pairs, each as
-    // stratified over the pixel's samples as the first hit's (hashed numbers were not).
-    uint32_t k = uint32_t(i - first);
+    // stratified over the pixel's samples as the first hit's (hashed numbers were not),
+    // one copy per (probe, place along it): ProbeHit::stream. One chosen hit: the plain pair.
+    uint32_t k = last - first == 1 && m.subsurface.options.hits == ProbeHits::one ? 0 : h.stream;
     Vec2 u_light = k == 0 ? u_light0 : bs.shifted(BounceDim::light, k);
     float u_light_pick = k == 0 ? u_pick.x : bs.shifted(BounceDim::pick, k).x;
     std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());

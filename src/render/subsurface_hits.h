@@ -21,6 +21,14 @@ struct ProbeHit {
   ShadingPoint sp;
   const Material* material;
   Rgb weight;
+  /// Which digitally shifted copy of the light pairs its next-event estimate takes (0: the
+  /// plain pairs): the probe's index among the sample's probes times kHitStreams plus the
+  /// hit's index along that probe, so that "the first hit of the normal probe" takes the
+  /// same copy in every sample of a pixel whatever the other probes found (a copy indexed by
+  /// the hit's place in the whole list would change from sample to sample and lose its
+  /// stratification).
+  uint32_t stream = 0;
+  static constexpr uint32_t kHitStreams = 64;
 };
 
 /// What every probe of one shading point shares.

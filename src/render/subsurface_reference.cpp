@@ -144,7 +144,7 @@ void sample_reference_hits(const ProbeContext& c, BounceSampler& bs, std::vector
     double inv_pdf = total / (double(n) * area * weight[j] * q);
     Rgb w = c.m.blended_albedo(c.albedo, a_i) * c.profile.shape(r) * float(inv_pdf);
     if (w.is_black() || !w.is_finite()) continue;
-    hits.push_back({sp, &mi, w});
+    hits.push_back({sp, &mi, w, uint32_t(hits.size())});  // stream: its place in the list
   }
 }
 
