@@ -104,6 +104,7 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
   Emission em;
   float travelled = 0;    // path length so far: the footprint's cone grows with it
   bool sss_path = false;  // the first scattering event was subsurface (sss AOV)
+  Rgb surface_light;      // what the first event reflected at the surface (not in the sss AOV)
   for (int depth = 0;; ++depth) {
     Closest c = intersect_all(s, ray);
     ++res.rays;
@@ -142,7 +143,10 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
       sc = scatter_subsurface(s, m, sp, frame, wo_local, cone, bs, res.rays);
     else  // deep in a path a subsurface material is shaded as Lambertian with its albedo
       sc = scatter_bsdf(s, m.bsdf(sp.texture()), sp, frame, wo_local, bs, res.rays);
-    if (depth == 0) sss_path = sc.subsurface;
+    if (depth == 0) {
+      sss_path = sc.subsurface;
+      surface_light = sc.surface_direct;
+    }
     res.L += beta * sc.direct;
     if (!sc.next) break;
     beta *= sc.weight;
@@ -157,8 +161,9 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
     ray = Ray{offset_ray_origin(sc.p, sc.ng, sc.wi), sc.wi, 0.0f, kInf, ray.time};
   }
   // Nothing reaches L before the first scattering event: a path that went subsurface there
-  // contributes all of its radiance to the sss AOV.
-  if (sss_path) res.sss = res.L;
+  // contributes all of its radiance to the sss AOV, but what that event reflected at the
+  // surface (the coat light samples a subsurface branch also takes).
+  if (sss_path) res.sss = res.L - surface_light;
   return res;
 }
 

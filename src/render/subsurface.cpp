@@ -27,11 +27,33 @@ struct ExitLobe {
 };
 
 /// The coat's specular reflection (DielectricCoat), as a lobe for next-event estimation.
+/// Its light samples are taken at every sample, its direction only on the coat branch
+/// (probability p_coat): the density the light strategy is weighed against is p_coat times
+/// the lobe's (Veach's one-sample model for the BSDF strategy only).
 struct CoatLobe {
   const DielectricCoat& coat;
+  float p_branch = 1;
   Rgb eval(Vec3 wo, Vec3 wi) const { return Rgb(coat.eval(wo, wi)); }
-  float pdf(Vec3 wo, Vec3 wi) const { return coat.pdf(wo, wi); }
+  float pdf(Vec3 wo, Vec3 wi) const { return p_branch * coat.pdf(wo, wi); }
 };
+
+/// The light pairs of the coat's next-event estimate: a shifted copy of its own, so that it
+/// is not correlated with the first probe hit's, which takes the plain pairs in the same
+/// sample.
+constexpr uint32_t kCoatLightStream = 0xc0a7u;
+
+/// The coat's reflection of the lights at xo, estimated at every sample whichever branch
+/// the path takes: light sampling weighed against the coat branch's BSDF sampling. (Taken
+/// only on the coat branch and divided by p_coat, as before, a highlight of a bright light
+/// came from the few samples that chose the coat, with 1 / p_coat, up to 20, times its
+/// value: the heaviest tail of a coated subsurface material.)
+Rgb coat_direct(const RenderScene& s, const DielectricCoat& coat, const ShadingPoint& xo, const Frame& frame,
+                Vec3 wo_local, float p_coat, BounceSampler& bs, uint64_t& rays) {
+  CoatLobe lobe{coat, p_coat};
+  Vec2 u_light = bs.shifted(BounceDim::light, kCoatLightStream);
+  float u_pick = bs.shifted(BounceDim::pick, kCoatLightStream).x;
+  return sample_direct(s, xo, frame, lobe, wo_local, xo.time, u_pick, u_light, rays);
+}
 
 /// Probability of taking the coat's specular branch: its reflectance against what the
 /// medium returns through it (as in CoatedDiffuse), kept away from 0 and 1 so that neither
@@ -47,10 +69,7 @@ Scatter scatter_coat(const RenderScene& s, const DielectricCoat& coat, const Sha
                      Vec3 wo_local, float p_coat, BounceSampler& bs, uint64_t& rays) {
   CoatLobe lobe{coat};
   Scatter out;
-  Vec2 u_light = bs.get(BounceDim::light);
   Vec2 u_dir = bs.get(BounceDim::scatter);
-  float u_pick = bs.get(BounceDim::pick).x;
-  out.direct = sample_direct(s, xo, frame, lobe, wo_local, xo.time, u_pick, u_light, rays) * (1 / p_coat);
   Vec3 wi = coat.sample(wo_local, u_dir);
   float pdf = lobe.pdf(wo_local, wi);
   if (wi.z <= 0 || !(pdf > 0)) return out;
@@ -62,10 +81,10 @@ Scatter scatter_coat(const RenderScene& s, const DielectricCoat& coat, const Sha
   out.ng = xo.ng;
   out.n_light = frame.n;
   out.weight = lobe.eval(wo_local, wi) * (wi.z / (pdf * p_coat));
-  // why the branch's own density (not p_coat pdf): next-event estimation above weighs its
-  // light samples against `pdf`, and the two MIS weights must be a partition of unity for
-  // the same pair of densities (both conditional on the coat branch).
-  out.pdf = pdf;
+  // why p_coat pdf: a light this direction reaches is weighed against the coat's light
+  // samples, which coat_direct takes at every sample against that same density; the two
+  // MIS weights are then a partition of unity.
+  out.pdf = p_coat * pdf;
   return out;
 }
 
@@ -129,9 +148,17 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   Rgb albedo = m.albedo_at(ctx);
   std::optional<DielectricCoat> coat = m.subsurface_coat(ctx);
   float p_coat = coat_probability(coat, wo_local.z, albedo);
-  if (u_branch.x < p_coat) return scatter_coat(s, *coat, xo, frame, wo_local, p_coat, bs, rays);
+  Rgb coat_light = coat ? coat_direct(s, *coat, xo, frame, wo_local, p_coat, bs, rays) : Rgb{};
+  if (u_branch.x < p_coat) {
+    Scatter sc = scatter_coat(s, *coat, xo, frame, wo_local, p_coat, bs, rays);
+    sc.direct += coat_light;
+    sc.surface_direct = coat_light;
+    return sc;
+  }
 
   Scatter out;
+  out.direct = coat_light;
+  out.surface_direct = coat_light;
   out.subsurface = true;
   // Entry: through the coat (T), the boundary term at wo, the branch probability divided out.
   float entry = m.subsurface.boundary.eval(wo_local.z) * (coat ? coat->transmittance(wo_local.z) : 1.0f) / (1 - p_coat);

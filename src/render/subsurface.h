@@ -37,6 +37,9 @@ struct Scatter {
   Rgb weight;               ///< throughput multiplier f cos / pdf (and the probe weights)
   float pdf = 0;            ///< solid-angle pdf of wi (for MIS of emission found next)
   bool subsurface = false;  ///< the event went through the subsurface (for the sss AOV)
+  /// The part of `direct` reflected at the surface, not through the medium (a coat's light
+  /// samples, taken on both branches): left out of the sss AOV.
+  Rgb surface_direct;
 };
 
 /// Scatter at a subsurface material's shading point xo. `frame` is the (bumped) shading
