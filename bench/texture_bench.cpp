@@ -9,13 +9,16 @@
 //     in turn) with a 16 MiB and a 1024 MiB cache: lookups per second, OIIO's peak cache
 //     memory against the bound, and the bytes read from disk.
 //
-//   bench_texture [--res WxH] [--spp N] [--repeats N] [--threads N] [--cache DIR]
+//   bench_texture [--res WxH] [--spp N] [--repeats N] [--threads N] [--cache DIR] [--head-only]
+//
+// --head-only: part 2 alone (the render ratios), for quick comparisons.
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -63,8 +66,16 @@ TextureDesc image_desc(const std::string& path) {
   return d;
 }
 
+/// CPU time of the whole process (every render thread), seconds.
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 struct RenderFigures {
   double seconds = 0;
+  double cpu_seconds = 0;  ///< CPU time of the render (all threads): steadier than wall time on a shared machine
   uint64_t lookups = 0;
   TextureStats stats;
 };
@@ -80,8 +91,10 @@ RenderFigures render(const Shot& shot, const std::string& config, const std::str
   fo.threads = threads;
   FrameStats st;
   const uint64_t before = ts.lookups();
+  const double cpu0 = process_cpu_seconds();
   render_frame(*scene, fo, &st);
-  return {st.seconds, ts.lookups() - before, ts.stats()};
+  const double cpu = process_cpu_seconds() - cpu0;
+  return {st.seconds, cpu, ts.lookups() - before, ts.stats()};
 }
 
 /// The shot's textured inputs replaced by constants (albedo: `mean`), bump removed.
@@ -145,7 +158,7 @@ void lookups_bench(const std::string& config, const std::string& cache, const st
 int main(int argc, char** argv) {
   int w = 240, h = 240, spp = 16, repeats = 3, threads = int(std::thread::hardware_concurrency());
   std::string cache = (fs::temp_directory_path() / ("dermis-bench-textures-" + std::to_string(::getpid()))).string();
-  bool keep_cache = false;
+  bool keep_cache = false, head_only = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--res" && i + 1 < argc)
@@ -158,8 +171,12 @@ int main(int argc, char** argv) {
       threads = std::atoi(argv[++i]);
     else if (a == "--cache" && i + 1 < argc)
       cache = argv[++i], keep_cache = true;
+    else if (a == "--head-only")
+      head_only = true;
     else {
-      std::fprintf(stderr, "usage: bench_texture [--res WxH] [--spp N] [--repeats N] [--threads N] [--cache DIR]\n");
+      std::fprintf(stderr,
+                   "usage: bench_texture [--res WxH] [--spp N] [--repeats N] [--threads N] [--cache DIR] "
+                   "[--head-only]\n");
       return 2;
     }
   }
@@ -169,8 +186,8 @@ int main(int argc, char** argv) {
   std::printf("Dermis %s texture benchmark, %d threads, cache folder %s\n", kVersion, threads, cache.c_str());
 
   // 1. Conversion.
-  write_big_png(png, 2048);
-  {
+  if (!head_only) {
+    write_big_png(png, 2048);
     TextureSystemOptions o;
     o.ocio_config = config;
     o.cache_dir = cache;
@@ -205,7 +222,9 @@ int main(int argc, char** argv) {
   RenderFigures c, a, t;
   for (int r = 0; r < repeats; ++r) {
     auto keep_min = [](RenderFigures& best, RenderFigures f) {
+      const double cpu = best.cpu_seconds == 0 ? f.cpu_seconds : std::min(best.cpu_seconds, f.cpu_seconds);
       if (best.seconds == 0 || f.seconds < best.seconds) best = f;
+      best.cpu_seconds = cpu;
     };
     keep_min(c, render(constant, config, cache, threads));
     keep_min(a, render(albedo_only, config, cache, threads));
@@ -213,13 +232,16 @@ int main(int argc, char** argv) {
   }
   const double samples = double(w) * h * spp;
   std::printf("painted head %dx%d at %d spp (fastest of %d renders each):\n", w, h, spp, repeats);
-  std::printf("  constant inputs:        %7.3f s  1.000x\n", c.seconds);
-  std::printf("  albedo texture:         %7.3f s  %.3fx  %6.2f M lookups/s (%.1f per sample)\n", a.seconds,
-              a.seconds / c.seconds, double(a.lookups) / a.seconds * 1e-6, double(a.lookups) / samples);
-  std::printf("  albedo + bump textures: %7.3f s  %.3fx  %6.2f M lookups/s (%.1f per sample), peak cache %.1f MiB\n",
-              t.seconds, t.seconds / c.seconds, double(t.lookups) / t.seconds * 1e-6, double(t.lookups) / samples,
+  std::printf("  constant inputs:        %7.3f s  1.000x  (CPU %7.3f s  1.000x)\n", c.seconds, c.cpu_seconds);
+  std::printf("  albedo texture:         %7.3f s  %.3fx  (CPU %7.3f s  %.3fx)  %6.2f M lookups/s (%.2f per sample)\n",
+              a.seconds, a.seconds / c.seconds, a.cpu_seconds, a.cpu_seconds / c.cpu_seconds,
+              double(a.lookups) / a.seconds * 1e-6, double(a.lookups) / samples);
+  std::printf("  albedo + bump textures: %7.3f s  %.3fx  (CPU %7.3f s  %.3fx)  %6.2f M lookups/s (%.2f per sample), "
+              "peak cache %.1f MiB\n",
+              t.seconds, t.seconds / c.seconds, t.cpu_seconds, t.cpu_seconds / c.cpu_seconds,
+              double(t.lookups) / t.seconds * 1e-6, double(t.lookups) / samples,
               double(t.stats.cache_memory_peak_bytes) / (1 << 20));
-  {
+  if (!head_only) {
     Shot small = shot;
     small.render.texture_cache_mb = 16;  // the smallest bound a shot accepts
     RenderFigures f = render(small, config, cache, threads);
@@ -230,6 +252,10 @@ int main(int argc, char** argv) {
   }
 
   // 3. The cache bound.
+  if (head_only) {
+    if (!keep_cache) fs::remove_all(cache);
+    return 0;
+  }
   std::printf("random point lookups over the 2048^2 texture (%.0f MiB of half texels with its MIP levels):\n",
               2048.0 * 2048 * 3 * 2 * 4 / 3 / (1 << 20));
   // why: with 16 MiB for 24 MiB of MIP-0 tiles, random lookups miss almost always (each a
