@@ -87,7 +87,15 @@ Lobe Lobe::gaussian(float variance, float cdf_fraction) {
 Lobe Lobe::burley(float d, float cdf_fraction) {
   DERMIS_CHECK(d > 0 && std::isfinite(d));
   DERMIS_CHECK(cdf_fraction > 0 && cdf_fraction < 1);
-  float rmax = float(double(d) * burley_inverse_cdf_x(cdf_fraction));
+  // why remembered: a textured albedo builds a profile per shading point, always with the
+  // same fraction; its inverse CDF (asinh, sinh, log) was a visible part of that cost.
+  struct Memo {
+    float fraction = -1;
+    double x = 0;
+  };
+  thread_local Memo memo;
+  if (memo.fraction != cdf_fraction) memo = {cdf_fraction, burley_inverse_cdf_x(cdf_fraction)};
+  float rmax = float(double(d) * memo.x);
   double kept = burley_cdf_x(double(rmax) / double(d));
   return Lobe(LobeKind::burley, d, rmax, kept);
 }
