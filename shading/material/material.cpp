@@ -59,8 +59,9 @@ Vec3 Material::shading_normal(const ShadingPoint& sp) const {
   return dot(n, sp.ns) < 0 ? -n : n;
 }
 
-Bsdf Material::bsdf(const TextureContext& ctx) const {
-  Rgb a = albedo_at(ctx);
+Bsdf Material::bsdf(const TextureContext& ctx) const { return bsdf(ctx, albedo_at(ctx)); }
+
+Bsdf Material::bsdf(const TextureContext& ctx, Rgb a) const {
   if (kind == MaterialKind::coated_diffuse)
     return Bsdf::coated_diffuse(a, std::clamp(roughness.eval(ctx), 0.0f, 1.0f), ior);
   return Bsdf::diffuse(a);

@@ -84,6 +84,8 @@ struct Material {
   /// The BSDF at the point in its local frame (diffuse or coated; a subsurface material
   /// deep in a path is a Lambertian of its albedo there).
   Bsdf bsdf(const TextureContext& ctx) const;
+  /// The same with the albedo at the point already looked up (albedo_at(ctx)).
+  Bsdf bsdf(const TextureContext& ctx, Rgb albedo) const;
   /// The subsurface profile at a point whose albedo is `albedo` (albedo_at): the cached one
   /// when albedo and scale are constant, else built here (no heap allocation). With
   /// albedo_blur = 1 every channel with a lobe is active, since the probe hits' albedo alone

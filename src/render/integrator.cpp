@@ -119,6 +119,8 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
       }
       break;
     }
+    // Past the first vertex a hit that cannot scatter shows nothing: nothing to look up.
+    if (depth > 0 && depth >= set.max_depth) break;
     travelled += c.t;
     float cone = spread * travelled;
     ShadingPoint sp = make_shading_point(s, *c.hit, ray, cone);
@@ -128,9 +130,10 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
     if (dot(n, wo) <= 0) n = sp.ns;  // bumped away from the viewer: keep the smooth normal
     Frame frame = Frame::from_normal_tangent(n, sp.dpdu);
     Vec3 wo_local = frame.to_local(wo);
+    const Rgb albedo = m.albedo_at(sp.texture());  // once: the AOV and the scattering share it
     if (depth == 0) {
       res.alpha = 1;
-      res.albedo = m.albedo_at(sp.texture());
+      res.albedo = albedo;
       res.N = n;
       res.Z = s.camera->depth(sp.p, ray.time);
       if (s.motion_vectors) res.motion = screen_motion(s, *c.hit);
@@ -139,9 +142,9 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
     BounceSampler bs(sampler, depth);
     Scatter sc;
     if (m.is_subsurface() && depth < m.subsurface.diffuse_depth)
-      sc = scatter_subsurface(s, m, sp, frame, wo_local, cone, bs, res.rays);
+      sc = scatter_subsurface(s, m, sp, albedo, frame, wo_local, cone, bs, res.rays);
     else  // deep in a path a subsurface material is shaded as Lambertian with its albedo
-      sc = scatter_bsdf(s, m.bsdf(sp.texture()), sp, frame, wo_local, bs, res.rays);
+      sc = scatter_bsdf(s, m.bsdf(sp.texture(), albedo), sp, frame, wo_local, bs, res.rays);
     if (depth == 0) sss_path = sc.subsurface;
     res.L += beta * sc.direct;
     if (!sc.next) break;

@@ -88,7 +88,7 @@ void trace_probe(const ProbeContext& c, const ProbeSegment& seg, std::vector<Pro
     float w = probe_hit_weight(c.xo.p, c.frame, c.profile, seg, sp.p, sp.ng, c.m.subsurface.options);
     if (c.m.subsurface.test.radial_disk_weight) w *= radial_disk_factor(c.xo.p, sp.p, seg);
     if (!(w > 0)) continue;
-    Rgb a_i = mi.albedo_at(sp.texture());
+    Rgb a_i = entry_albedo(c, mi, sp);
     Rgb weight = c.m.blended_albedo(c.albedo, a_i) * c.profile.shape(length(c.xo.p - sp.p)) * w;
     if (weight.is_black() || !weight.is_finite()) continue;
     out.push_back({sp, &mi, weight});
@@ -117,11 +117,15 @@ Frame exit_frame(const ProbeHit& h) { return Frame::from_normal_tangent(h.materi
 
 }  // namespace
 
-Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, const Frame& frame,
-                           Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays) {
+Rgb entry_albedo(const ProbeContext& c, const Material& mi, const ShadingPoint& sp) {
+  if (!(c.m.subsurface.albedo_blur > 0)) return c.albedo;
+  return mi.albedo_at(sp.texture());
+}
+
+Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, Rgb albedo,
+                           const Frame& frame, Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays) {
   Vec2 u_branch = bs.get(BounceDim::branch);  // x: coat or subsurface; y: which hit continues
   TextureContext ctx = xo.texture();
-  Rgb albedo = m.albedo_at(ctx);
   std::optional<DielectricCoat> coat = m.subsurface_coat(ctx);
   float p_coat = coat_probability(coat, wo_local.z, albedo);
   if (u_branch.x < p_coat) return scatter_coat(s, *coat, xo, frame, wo_local, p_coat, bs, rays);
@@ -154,8 +158,13 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   }
   // Next-event estimation at every shaded hit through its exit lobe.
   Vec2 u_light0 = bs.get(BounceDim::light);
+  // why kept: the hit the path continues from is one of these; its bumped frame (a bump
+  // lookup) is not computed twice.
+  static thread_local std::vector<Frame> frames;
+  frames.clear();
   for (size_t i = first; i < last; ++i) {
     const ProbeHit& h = hits[i];
+    frames.push_back(exit_frame(h));
     // Later hits: digitally shifted copies of the same low-discrepancy pairs, each as
     // stratified over the pixel's samples as the first hit's (hashed numbers were not).
     uint32_t k = uint32_t(i - first);
@@ -164,7 +173,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());
     ExitLobe exit{h.material->subsurface.boundary, exit_coat, h.material->coat_exit_normalization(exit_coat)};
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
-    Rgb d = sample_direct(s, h.sp, exit_frame(h), exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
+    Rgb d = sample_direct(s, h.sp, frames.back(), exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
     out.direct += d * h.weight * one_scale * entry;
   }
   // Continue from one shaded hit chosen in proportion to its weight (no path splitting).
@@ -177,7 +186,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     pj = choice->probability;
   }
   const ProbeHit& hj = hits[j];
-  Frame fj = exit_frame(hj);
+  const Frame fj = frames[j - first];
   Vec3 wi = square_to_cosine_hemisphere(bs.get(BounceDim::scatter));
   if (wi.z <= 0) return out;
   out.next = true;

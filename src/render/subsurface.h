@@ -39,10 +39,11 @@ struct Scatter {
   bool subsurface = false;  ///< the event went through the subsurface (for the sss AOV)
 };
 
-/// Scatter at a subsurface material's shading point xo. `frame` is the (bumped) shading
+/// Scatter at a subsurface material's shading point xo, whose albedo is `albedo`
+/// (m.albedo_at(xo.texture()), looked up once by the caller). `frame` is the (bumped) shading
 /// frame at xo and `wo_local` the outgoing direction in it; `cone_width` is the pixel
 /// footprint's width at xo (the probe hits' texture filter).
-Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, const Frame& frame,
-                           Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays);
+Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, Rgb albedo,
+                           const Frame& frame, Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays);
 
 }  // namespace dermis

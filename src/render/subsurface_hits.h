@@ -34,4 +34,9 @@ struct ProbeContext {
   float cone_width;    ///< xo's footprint, for the hits' texture lookups
 };
 
+/// A(xi) of a probe hit `sp` (material `mi`) for the BSSRDF of context `c`, through the
+/// hit's own (coarse) texture context; not looked up at all when xo's albedo_blur is 0 (the
+/// blend then ignores it: c.albedo is returned).
+Rgb entry_albedo(const ProbeContext& c, const Material& mi, const ShadingPoint& sp);
+
 }  // namespace dermis

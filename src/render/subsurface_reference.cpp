@@ -137,7 +137,7 @@ void sample_reference_hits(const ProbeContext& c, BounceSampler& bs, std::vector
     const Material& mi = c.s.material(sp.object);
     // why: probe scenes hold only subsurface objects of the set; anything else is a bug.
     if (!mi.is_subsurface()) continue;
-    Rgb a_i = mi.albedo_at(sp.texture());
+    Rgb a_i = entry_albedo(c, mi, sp);
     // p(xi) = a_j g_j / total x q_j(xi), q_j = (1 - alpha) / a_j + alpha x polar density.
     const Vec3 xi = tris[j].p[0] * (1 - b->x - b->y) + tris[j].p[1] * b->x + tris[j].p[2] * b->y;
     double q = (1 - alpha) / area + (alpha > 0 ? alpha * double(polar_density(tp, xi)) : 0.0);
