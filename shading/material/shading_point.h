@@ -31,8 +31,11 @@ struct ShadingPoint {
   /// False when the mesh has no UVs or they are degenerate on this triangle: dpdu and dpdv
   /// are then an orthonormal tangent frame, and bump mapping has no texture direction.
   bool has_uv_derivatives = false;
+  /// The filter of this point's lookups: `coarse` past the camera's first hit and at probe
+  /// hits (TextureFilter).
+  TextureFilter filter = TextureFilter::fine;
 
-  TextureContext texture() const { return {uv, duvdx, duvdy}; }
+  TextureContext texture() const { return {uv, duvdx, duvdy, filter}; }
 };
 
 }  // namespace dermis

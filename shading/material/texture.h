@@ -5,6 +5,7 @@
 /// shot's materials are built; procedural textures live here.
 
 #include <cmath>
+#include <cstdint>
 #include <memory>
 
 #include "src/core/rgb.h"
@@ -12,12 +13,23 @@
 
 namespace dermis {
 
+/// How carefully a lookup filters over its footprint.
+/// - `fine`: what a pixel shows directly (the camera's first hit): anisotropic MIP
+///   filtering; smart-bicubic interpolation where texels are large on screen (magnified),
+///   bilinear elsewhere.
+/// - `coarse`: values blurred again before they reach a pixel (a probe hit's entry albedo,
+///   which the profile blurs; the shading of later bounces): bilinear interpolation within
+///   one MIP level chosen by the footprint (no anisotropy, no blend of two levels). The same
+///   footprint, a cheaper kernel.
+enum class TextureFilter : uint8_t { fine, coarse };
+
 /// Where a texture is looked up: the UV coordinate (OBJ convention: v up) and the UV
 /// footprint of one pixel at the shading point (the change of uv per pixel along the two
-/// screen axes), which sets the filter width.
+/// screen axes), which sets the filter width, and the filter's quality.
 struct TextureContext {
   Vec2 uv;
   Vec2 duvdx, duvdy;
+  TextureFilter filter = TextureFilter::fine;
 };
 
 /// A filtered texture in the renderer's working colour space (scene-linear). Thread-safe:

@@ -236,9 +236,13 @@ namespace {
 class OiioTexture final : public Texture {
  public:
   OiioTexture(std::shared_ptr<TextureSystem::Impl> sys, std::vector<OIIO::TextureSystem::TextureHandle*> tiles,
-              bool udim, TextureWrap wrap)
-      : sys_(std::move(sys)), tiles_(std::move(tiles)), udim_(udim) {
-    opt_.swrap = opt_.twrap = oiio_wrap(wrap, udim);
+              std::vector<std::array<float, 2>> sizes, bool udim, TextureWrap wrap)
+      : sys_(std::move(sys)), tiles_(std::move(tiles)), sizes_(std::move(sizes)), udim_(udim) {
+    magnified_.swrap = magnified_.twrap = oiio_wrap(wrap, udim);
+    minified_ = magnified_;
+    minified_.interpmode = OIIO::TextureOpt::InterpBilinear;
+    coarse_ = minified_;
+    coarse_.mipmode = OIIO::TextureOpt::MipModeOneLevel;
     rows_ = udim_ ? int(tiles_.size() / 10) : 1;
   }
 
@@ -268,19 +272,22 @@ class OiioTexture final : public Texture {
     sys_->lookups.add();
     const float u = ctx.uv.x, v = ctx.uv.y;
     if (!std::isfinite(u) || !std::isfinite(v)) return;
-    OIIO::TextureSystem::TextureHandle* h = tiles_[0];
+    size_t tile = 0;
     float s = u, t = 1.0f - v;  // OIIO's t runs top-down; OBJ's v runs up
     if (udim_) {
       // Mari tiles: 1001 + floor(u) + 10 floor(v), u in [0, 10), v >= 0; outside any
       // tile (or in an unpainted one) the texture is black.
       if (!(u >= 0 && u < 10 && v >= 0 && v < float(rows_))) return;
       const int iu = int(u), iv = int(v);
-      h = tiles_[size_t(iu + 10 * iv)];
-      if (!h) return;
+      tile = size_t(iu + 10 * iv);
       s = u - float(iu);
       t = 1.0f - (v - float(iv));
     }
-    OIIO::TextureOpt opt = opt_;
+    OIIO::TextureSystem::TextureHandle* h = tiles_[tile];
+    if (!h) return;
+    OIIO::TextureOpt opt = ctx.filter == TextureFilter::coarse ? coarse_
+                           : magnified(ctx, sizes_[tile])     ? magnified_
+                                                              : minified_;
     OIIO::TextureSystem* ts = sys_->ts;
     OIIO::TextureSystem::Perthread* pt = ts->get_perthread_info();
     if (!ts->texture(h, pt, opt, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt)) {
@@ -291,11 +298,27 @@ class OiioTexture final : public Texture {
     }
   }
 
+  /// True when the footprint's larger axis is narrower than a quarter of a texel of the
+  /// finest level (`size`: its width and height). The footprint is a fraction of the pixel
+  /// (1/sqrt(spp), at least 1/8: src/render/integrator.h), so this is where a texel spans
+  /// about a pixel or more and its shape can show.
+  static bool magnified(const TextureContext& ctx, const std::array<float, 2>& size) {
+    const float du = std::max(std::abs(ctx.duvdx.x), std::abs(ctx.duvdy.x)) * size[0];
+    const float dv = std::max(std::abs(ctx.duvdx.y), std::abs(ctx.duvdy.y)) * size[1];
+    return std::max(du, dv) < kMagnifiedTexels;
+  }
+  static constexpr float kMagnifiedTexels = 0.25f;
+
   std::shared_ptr<TextureSystem::Impl> sys_;
   std::vector<OIIO::TextureSystem::TextureHandle*> tiles_;  ///< [0] or the UDIM table (10 per row)
+  std::vector<std::array<float, 2>> sizes_;                 ///< each tile's finest level, texels
   bool udim_;
   int rows_;
-  OIIO::TextureOpt opt_;
+  // why three: OIIO's default smart-bicubic filter costs about twice a bilinear one, and its
+  // curvature shows only where texels are larger than the footprint.
+  OIIO::TextureOpt magnified_;  ///< fine, magnified: OIIO's defaults (smart bicubic, anisotropic MIP)
+  OIIO::TextureOpt minified_;   ///< fine, minified: bilinear, anisotropic MIP
+  OIIO::TextureOpt coarse_;     ///< TextureFilter::coarse: bilinear within one MIP level
 };
 
 }  // namespace
@@ -420,7 +443,9 @@ std::shared_ptr<const Texture> TextureSystem::Impl::open(const TextureDesc& d) {
   if (files.empty())
     throw Error(options.shot_file, d.location + "/texture", "no tile of the UDIM texture \"" + d.path + "\" exists");
   std::vector<OIIO::TextureSystem::TextureHandle*> handles;
+  std::vector<std::array<float, 2>> sizes;
   if (udim) handles.assign(size_t(10 * ((files.back().first - 1001) / 10 + 1)), nullptr);
+  sizes.assign(std::max<size_t>(handles.size(), 1), {1, 1});
   for (const auto& [tile, file] : files) {
     const std::string used = resolve(d, file);
     OIIO::TextureSystem::TextureHandle* h = ts->get_texture_handle(OIIO::ustring(used));
@@ -428,12 +453,14 @@ std::shared_ptr<const Texture> TextureSystem::Impl::open(const TextureDesc& d) {
     if (!h || !ts->get_imagespec(h, nullptr, 0, spec))
       throw Error(options.shot_file, d.location + "/texture",
                   "cannot read texture \"" + file + "\": " + ts->geterror());
+    const size_t at = udim ? size_t(tile - 1001) : 0;
     if (udim)
-      handles[size_t(tile - 1001)] = h;
+      handles[at] = h;
     else
       handles.push_back(h);
+    sizes[at] = {float(std::max(spec.width, 1)), float(std::max(spec.height, 1))};
   }
-  auto tex = std::make_shared<OiioTexture>(shared_from_this(), std::move(handles), udim, d.wrap);
+  auto tex = std::make_shared<OiioTexture>(shared_from_this(), std::move(handles), std::move(sizes), udim, d.wrap);
   std::lock_guard<std::mutex> lock(mutex);
   opened.emplace(key, tex);
   return tex;

@@ -19,7 +19,10 @@
 /// resolved per lookup from the (u, v) coordinate by a tile table built when the texture
 /// is opened; each tile is its own file (converted or direct) and is filtered within its
 /// tile. Lookups use the shading point's UV footprint (OBJ uv with v up; OIIO's t = 1 - v)
-/// for MIP selection and anisotropic filtering, and OIIO's per-thread data.
+/// for MIP selection, and OIIO's per-thread data. TextureFilter::fine is OIIO's anisotropic
+/// MIP filter, smart-bicubic where the footprint is narrower than a quarter texel of the
+/// tile's finest level and bilinear elsewhere; TextureFilter::coarse is bilinear within one MIP
+/// level (MipModeOneLevel).
 
 #include <cstdint>
 #include <functional>

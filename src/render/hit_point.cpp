@@ -98,6 +98,9 @@ ShadingPoint make_probe_point(const RenderScene& s, const Hit& hit, const Ray& p
     Vec3 t1 = tangent_towards(sp, sp.dpdu), t2 = cross(sp.ng, t1);
     set_uv_footprint(sp, t1 * cone_width, t2 * cone_width);
   }
+  // why coarse: what a probe hit's textures give (entry albedo, the exit lighting through
+  // its bumped normal) reaches the pixel blurred by the profile.
+  sp.filter = TextureFilter::coarse;
   return sp;
 }
 

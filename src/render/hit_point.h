@@ -21,7 +21,8 @@ ShadingPoint make_shading_point(const RenderScene& s, const Hit& hit, const Ray&
 
 /// The shading point of a subsurface probe hit. Its normals face out on side `side` of the
 /// mesh's orientation (+1: where its normals point), the side the path entered the material
-/// from; its footprint is the shading point's cone width `cone_width`, isotropic.
+/// from; its footprint is the shading point's cone width `cone_width`, isotropic, and its
+/// lookups filter coarsely (TextureFilter::coarse).
 ShadingPoint make_probe_point(const RenderScene& s, const Hit& hit, const Ray& probe, float side, float cone_width);
 
 }  // namespace dermis

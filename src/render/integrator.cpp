@@ -124,6 +124,8 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
     travelled += c.t;
     float cone = spread * travelled;
     ShadingPoint sp = make_shading_point(s, *c.hit, ray, cone);
+    // Past the first hit the textures reach a pixel blurred by the scattering before them.
+    if (depth > 0) sp.filter = TextureFilter::coarse;
     const Material& m = s.material(sp.object);
     Vec3 wo = -ray.d;
     Vec3 n = m.shading_normal(sp);

@@ -11,6 +11,7 @@
 #include <OpenImageIO/texture.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <thread>
@@ -120,20 +121,45 @@ TEST(TextureSystem, LookupsEqualOiioCalledDirectly) {
       {{0.5f, 0.5f}, {0.15f, 0.1f}, {-0.05f, 0.12f}},  // wide, anisotropic, skewed: dt's sign matters
       {{1.37f, -0.4f}, {0.01f, 0}, {0, 0.01f}},        // outside [0, 1]: wrapped
   };
+  // The documented filters (shading/material/texture.h, docs/scene-format.md): fine lookups
+  // are OIIO's defaults where the footprint is narrower than a quarter texel (64 x 48 here:
+  // only the point lookup), else bilinear with the default anisotropic MIP filter; coarse
+  // lookups are bilinear within one MIP level.
+  auto expected_opt = [](TextureWrap w, const TextureContext& c) {
+    OIIO::TextureOpt opt;
+    opt.swrap = opt.twrap = oiio_wrap(w);
+    const float texels = std::max(std::max(std::abs(c.duvdx.x), std::abs(c.duvdy.x)) * 64,
+                                  std::max(std::abs(c.duvdx.y), std::abs(c.duvdy.y)) * 48);
+    if (c.filter == TextureFilter::coarse || texels >= 0.25f) opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+    if (c.filter == TextureFilter::coarse) opt.mipmode = OIIO::TextureOpt::MipModeOneLevel;
+    return opt;
+  };
+  int magnified = 0, bilinear = 0;
   for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black, TextureWrap::Mirror}) {
     auto tex = sys.open(image(tx, "", w));
-    for (const TextureContext& c : contexts) {
-      OIIO::TextureOpt opt;
-      opt.swrap = opt.twrap = oiio_wrap(w);
-      float want[3];
-      ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, c.uv.x, 1 - c.uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x, -c.duvdy.y,
-                               3, want));
-      Rgb got = tex->rgb(c);
-      EXPECT_EQ(got.r, want[0]) << int(w) << " at " << c.uv.x << "," << c.uv.y;
-      EXPECT_EQ(got.g, want[1]);
-      EXPECT_EQ(got.b, want[2]);
-      EXPECT_EQ(tex->scalar(c), want[0]);
-    }
+    for (TextureFilter f : {TextureFilter::fine, TextureFilter::coarse})
+      for (TextureContext c : contexts) {
+        c.filter = f;
+        OIIO::TextureOpt opt = expected_opt(w, c);
+        (opt.interpmode == OIIO::TextureOpt::InterpSmartBicubic ? magnified : bilinear) += 1;
+        float want[3];
+        ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, c.uv.x, 1 - c.uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x,
+                                 -c.duvdy.y, 3, want));
+        Rgb got = tex->rgb(c);
+        EXPECT_EQ(got.r, want[0]) << int(w) << " filter " << int(f) << " at " << c.uv.x << "," << c.uv.y;
+        EXPECT_EQ(got.g, want[1]);
+        EXPECT_EQ(got.b, want[2]);
+        EXPECT_EQ(tex->scalar(c), want[0]);
+      }
+  }
+  EXPECT_EQ(magnified, 4);  // the point lookup, fine, for each wrap
+  EXPECT_EQ(bilinear, 28);
+  // The filters differ: the skewed footprint's anisotropic filter against one MIP level.
+  {
+    auto tex = sys.open(image(tx));
+    TextureContext coarse = contexts[2];
+    coarse.filter = TextureFilter::coarse;
+    EXPECT_NE(tex->rgb(contexts[2]).g, tex->rgb(coarse).g);
   }
   // The skewed footprint really filters: it differs from a point lookup there.
   auto tex = sys.open(image(tx));

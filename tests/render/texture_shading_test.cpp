@@ -5,6 +5,7 @@
 // at all with a bump scale of 0).
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -217,6 +218,37 @@ TEST(AlbedoBlur, AlbedoAovIsTheShadingPointsAlbedo) {
     double xc = world_x(*s, float(x) + 0.5f);
     if (std::abs(xc) < 0.02) continue;  // a pixel straddling the edge averages both
     EXPECT_NEAR(img.pixel(x, 5)[a], xc < 0 ? kWhite : 0.0f, 1e-5f) << "column " << x;
+  }
+}
+
+/// StepTexture that counts its lookups by filter.
+class CountingStep final : public Texture {
+ public:
+  Rgb rgb(const TextureContext& c) const override {
+    (c.filter == TextureFilter::fine ? fine : coarse).fetch_add(1, std::memory_order_relaxed);
+    return c.uv.x < 0.5f ? Rgb(kWhite) : Rgb(0);
+  }
+  float scalar(const TextureContext& c) const override { return rgb(c).r; }
+  mutable std::atomic<uint64_t> fine{0}, coarse{0};
+};
+
+TEST(AlbedoBlur, OneFineLookupPerCameraHitAndCoarseOnesAtProbeHitsOnlyWhenBlurred) {
+  for (float blur : {0.0f, 0.5f}) {
+    Material m = blurred_step(blur);
+    auto counting = std::make_shared<CountingStep>();
+    m.albedo.texture = counting;
+    Image img = render_step(m, 5);  // max_depth 1: camera hits and their probe hits only
+    const uint64_t samples = uint64_t(img.width) * uint64_t(img.height) * 64;
+    // Every camera ray hits the slab; its albedo AOV and its scattering share one lookup.
+    EXPECT_EQ(counting->fine.load(), samples) << "blur " << blur;
+    // The probe hits' entry albedo: coarse, and not looked up when the blend ignores it.
+    // With blur: one per hit of the white half's normal probes (p_n 3/4 of the samples there;
+    // tangent probes miss a plane, and the black half's profile is inactive): 3/8 of them.
+    if (blur > 0) {
+      EXPECT_GT(counting->coarse.load(), samples / 4);
+      EXPECT_LT(counting->coarse.load(), samples / 2);
+    } else
+      EXPECT_EQ(counting->coarse.load(), 0u);
   }
 }
 
