@@ -110,7 +110,6 @@ Noise measure(RenderScene& s, const std::vector<bool>& skip, const std::string& 
   double t0 = cpu_seconds();
   Image a = render_frame(s, fo);
   s.settings.seed = 12;
-  double t1 = cpu_seconds();
   Image b = render_frame(s, fo);
   double t2 = cpu_seconds();
   if (!g_images.empty()) write_display_png(g_images + "/" + name + ".png", a, DisplayTransform(ColorDesc{}));
