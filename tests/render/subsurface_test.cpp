@@ -182,6 +182,28 @@ TEST(SubsurfaceFurnace, SssAovIsTheWholeRadianceWithoutCoatAndZeroForDiffuse) {
   EXPECT_GT(di.pixel(12, 12)[0], 0.1f);
 }
 
+TEST(SubsurfaceFurnace, SssAovLeavesOutTheCoatsReflection) {
+  // A black medium under a coat: all the light is the coat's reflection, which the coat's
+  // light samples find on both branches; none of it went through the medium, so the sss AOV
+  // is zero while the beauty is not.
+  MaterialDesc m = subsurface_material();
+  m.albedo = Rgb(0);
+  m.subsurface.coat = true;
+  m.subsurface.coat_roughness = 0.3f;
+  auto s = slab_scene(m, 4);
+  s->settings.aovs = {"sss"};
+  Image img = render_frame(*s, {});
+  int c = img.channel_index("sss.R");
+  ASSERT_GE(c, 0);
+  test::MeanVar beauty;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(img.pixel(x, y)[c + k], 0.0f) << x << "," << y;
+      beauty.add(img.pixel(x, y)[0]);
+    }
+  EXPECT_GT(beauty.mean, 8 * beauty.std_error());
+}
+
 TEST(Subsurface, ProbesAreTracedAtTheRayTime) {
   // The slab rises by 0.5 during the shutter; under motion blur every camera ray and its
   // probes see it at the same time, so the furnace still returns the albedo. Probes traced
