@@ -241,6 +241,14 @@ ParseResult parse_cli(const std::vector<std::string>& args) {
   SeamsCommand seams_cmd;
   std::string seams_frame, seams_spp, seams_res, seams_threads;
   auto* seams = app.add_subcommand("seams", "Find the seams between objects, render a frame and report which show.");
+  seams->footer(
+      "Each seam's contrast: per side and per stretch of seam, a quadratic in the distance to the seam is fitted\n"
+      "to the pixels 1 to 6 bands off it and extrapolated over the seam band (within --band px); the contrast is\n"
+      "the seam band's mean luminance minus that fit, relative to the fit, so that shading that curves across a\n"
+      "cut, a kink or a colour step is no seam and a line at the cut is. Its standard error comes from the\n"
+      "per-pixel variance of two independent half-sample renders plus the fit's own lack of fit; the two sides\n"
+      "are combined by inverse variance. Visible: |z| >= --z and |contrast| >= --min-contrast. Exit 0: none\n"
+      "visible, 3: some, 2: bad input, 1: render failed. See docs/scene-format.md#checking-seams-between-meshes.");
   seams->add_option("shot", seams_cmd.shot, "Shot file (JSON, docs/scene-format.md)")->required();
   auto* o_sframe = seams->add_option("--frame", seams_frame, "Frame to render (default: the shot's first)");
   auto* o_sspp = seams->add_option("--spp", seams_spp, "Samples per pixel");
@@ -248,9 +256,9 @@ ParseResult parse_cli(const std::vector<std::string>& args) {
   seams->add_option("-o,--output", seams_cmd.report, "Overlay PNG (default: the frame's output with .seams.png)");
   seams->add_option("--z", seams_cmd.z, "z-score from which a seam is visible (default 4)")->check(CLI::PositiveNumber);
   seams->add_option("--min-contrast", seams_cmd.min_contrast,
-                    "Relative contrast from which a seam is visible (default 0.01)")
+                    "Contrast (seam band vs the fit, relative) from which a seam is visible (default 0.01)")
       ->check(CLI::NonNegativeNumber);
-  seams->add_option("--band", seams_cmd.band, "Seam band half-width in pixels (default 2)")->check(CLI::Range(0.5, 64.0));
+  seams->add_option("--band", seams_cmd.band, "Seam band half-width in pixels; the fit uses 1..6 bands off the seam (default 2)")->check(CLI::Range(0.5, 64.0));
   seams->add_option("--tolerance", seams_cmd.tolerance,
                     "Boundary matching tolerance relative to the scene size (default 1e-4)")
       ->check(CLI::Range(1e-9, 0.1));

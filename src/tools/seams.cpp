@@ -1,6 +1,7 @@
 #include "src/tools/seams.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -245,6 +246,57 @@ std::vector<Vec2> visible_seam_points(const RenderScene& scene, const Seam& seam
   return out;
 }
 
+namespace {
+
+/// The pixels around a seam with what the fit needs of each.
+struct BandPixel {
+  int chunk;   ///< index of the stretch of seam its nearest seam point lies in
+  int side;    ///< 0: object a, 1: object b
+  bool seam;   ///< within `band` of the seam (else in the fitted bands)
+  double t;    ///< distance to the seam / the fit's reach, in [0, 1)
+  double lum;  ///< mean luminance of the two renders
+  double var;  ///< unbiased variance of `lum`: (Y1 - Y2)^2 / 4
+};
+
+/// Least-squares sums of one side of one stretch: a quadratic in t fitted to the pixels of
+/// the fitted bands, and the seam band's pixels to compare with it.
+struct SideFit {
+  double m[3][3] = {};      ///< sum of x x^T over fitted pixels, x = (1, t, t^2)
+  double xl[3] = {};        ///< sum of x * lum over fitted pixels
+  double xs[3] = {};        ///< sum of x over seam pixels
+  double seam_sum = 0;      ///< sum of lum over seam pixels
+  int fit_n = 0, seam_n = 0;
+  double inv[3][3] = {};    ///< m^-1 (when `ok`)
+  bool ok = false;
+  double beta[3] = {};      ///< the quadratic's coefficients
+  double predicted = 0;     ///< sum over seam pixels of the fitted quadratic
+  double u[3] = {};         ///< m^-1 xs: the seam prediction's weights on the fitted pixels
+};
+
+/// Inverts the symmetric 3x3 `a`; false when it is singular or badly conditioned (the
+/// fitted pixels do not span enough distances to pin a quadratic).
+bool invert3(const double a[3][3], double out[3][3]) {
+  const double c00 = a[1][1] * a[2][2] - a[1][2] * a[2][1], c01 = a[1][2] * a[2][0] - a[1][0] * a[2][2],
+               c02 = a[1][0] * a[2][1] - a[1][1] * a[2][0];
+  const double det = a[0][0] * c00 + a[0][1] * c01 + a[0][2] * c02;
+  // why: relative to the product of the diagonal (Hadamard's bound), so that the test does
+  // not depend on the pixel count; 1e-9 is far below any usable spread of distances.
+  const double scale = a[0][0] * a[1][1] * a[2][2];
+  if (!(scale > 0) || !(std::abs(det) > 1e-9 * scale)) return false;
+  out[0][0] = c00 / det;
+  out[0][1] = (a[0][2] * a[2][1] - a[0][1] * a[2][2]) / det;
+  out[0][2] = (a[0][1] * a[1][2] - a[0][2] * a[1][1]) / det;
+  out[1][0] = c01 / det;
+  out[1][1] = (a[0][0] * a[2][2] - a[0][2] * a[2][0]) / det;
+  out[1][2] = (a[0][2] * a[1][0] - a[0][0] * a[1][2]) / det;
+  out[2][0] = c02 / det;
+  out[2][1] = (a[0][1] * a[2][0] - a[0][0] * a[2][1]) / det;
+  out[2][2] = (a[0][0] * a[1][1] - a[0][1] * a[1][0]) / det;
+  return true;
+}
+
+}  // namespace
+
 SeamContrast seam_contrast(const Seam& seam, const std::vector<Vec2>& points, const std::vector<int>& ids,
                            const Image& first, const Image& second, const SeamContrastOptions& options) {
   SeamContrast c;
@@ -256,52 +308,148 @@ SeamContrast seam_contrast(const Seam& seam, const std::vector<Vec2>& points, co
   const int W = first.width, H = first.height;
   if (points.empty() || second.width != W || second.height != H) return c;
   const float band = std::max(options.band, 0.5f);
-  const float reach = 4 * band;
-  // Distance of each pixel centre near the seam to the nearest visible seam point.
+  const float reach = std::max(options.reach, 3.0f) * band;
+  const float chunk = std::max(options.chunk, 2.0f) * band;
+  // Distance of each pixel centre near the seam to the nearest visible seam point, and
+  // which point that is.
   std::vector<float> dist(size_t(W) * H, std::numeric_limits<float>::infinity());
+  std::vector<int> nearest(size_t(W) * H, -1);
   const int r = int(std::ceil(reach)) + 1;
-  for (Vec2 p : points) {
+  for (size_t k = 0; k < points.size(); ++k) {
+    const Vec2 p = points[k];
     const int x0 = std::max(0, int(p.x) - r), x1 = std::min(W - 1, int(p.x) + r);
     const int y0 = std::max(0, int(p.y) - r), y1 = std::min(H - 1, int(p.y) + r);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const float d = plen(Vec2{float(x) + 0.5f - p.x, float(y) + 0.5f - p.y});
-        float& e = dist[size_t(y) * W + x];
-        e = std::min(e, d);
+        const size_t i = size_t(y) * W + x;
+        if (d < dist[i]) dist[i] = d, nearest[i] = int(k);
       }
   }
-  // Band sums per side: [side][band] mean luminance and variance of the mean.
-  double sum[2][2] = {}, vsum[2][2] = {};
+  // Stretches of seam: the square tile of `chunk` pixels its nearest seam point lies in, so
+  // that every fit sees one short, nearly straight piece of the seam from both sides.
+  std::map<std::pair<int, int>, int> chunk_of_tile;
+  std::vector<BandPixel> px;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
-      const float d = dist[size_t(y) * W + x];
+      const size_t i = size_t(y) * W + x;
+      const float d = dist[i];
       if (!(d < reach)) continue;
-      const int id = ids[size_t(y) * W + x];
-      const int side = id == int(seam.a) ? 0 : id == int(seam.b) ? 1 : -1;
+      const int side = ids[i] == int(seam.a) ? 0 : ids[i] == int(seam.b) ? 1 : -1;
       if (side < 0) continue;
-      const int b = d < band ? 0 : d >= 2 * band ? 1 : -1;
-      if (b < 0) continue;
+      const Vec2 p = points[size_t(nearest[i])];
+      const auto tile = std::make_pair(int(std::floor(p.x / chunk)), int(std::floor(p.y / chunk)));
+      const int ck = chunk_of_tile.emplace(tile, int(chunk_of_tile.size())).first->second;
       const double y1 = luma(first.pixel(x, y)), y2 = luma(second.pixel(x, y));
-      sum[side][b] += 0.5 * (y1 + y2);
-      vsum[side][b] += 0.25 * (y1 - y2) * (y1 - y2);
-      ++c.pixels[side][b];
+      px.push_back({ck, side, d < band, double(d) / reach, 0.5 * (y1 + y2), 0.25 * (y1 - y2) * (y1 - y2)});
     }
-  c.measurable = true;
+  // The least-squares sums per stretch and side.
+  std::vector<std::array<SideFit, 2>> fits(chunk_of_tile.size());
+  for (const BandPixel& q : px) {
+    SideFit& f = fits[size_t(q.chunk)][size_t(q.side)];
+    const double x[3] = {1.0, q.t, q.t * q.t};
+    if (q.seam) {
+      for (int k = 0; k < 3; ++k) f.xs[k] += x[k];
+      f.seam_sum += q.lum;
+      ++f.seam_n;
+    } else {
+      for (int k = 0; k < 3; ++k) {
+        f.xl[k] += x[k] * q.lum;
+        for (int l = 0; l < 3; ++l) f.m[k][l] += x[k] * x[l];
+      }
+      ++f.fit_n;
+    }
+  }
+  // A stretch counts when both sides can be fitted and have seam pixels to compare.
+  int n[2] = {0, 0};
+  for (auto& both : fits) {
+    bool ok = true;
+    for (SideFit& f : both) {
+      f.ok = f.seam_n >= 1 && f.fit_n >= SeamContrast::kMinFitPixels && invert3(f.m, f.inv);
+      ok = ok && f.ok;
+    }
+    for (SideFit& f : both) {
+      f.ok = ok;
+      if (!ok) continue;
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l) {
+          f.beta[k] += f.inv[k][l] * f.xl[l];
+          f.u[k] += f.inv[k][l] * f.xs[l];
+        }
+      for (int k = 0; k < 3; ++k) f.predicted += f.beta[k] * f.xs[k];
+    }
+    if (ok) ++c.chunks;
+  }
+  for (size_t ck = 0; ck < fits.size(); ++ck)
+    for (int s = 0; s < 2; ++s)
+      if (fits[ck][size_t(s)].ok) {
+        n[s] += fits[ck][size_t(s)].seam_n;
+        c.pixels[s][0] += fits[ck][size_t(s)].seam_n;
+        c.pixels[s][1] += fits[ck][size_t(s)].fit_n;
+      }
+  c.measurable = c.chunks > 0;
   for (auto& s : c.pixels)
-    for (int n : s) c.measurable = c.measurable && n >= SeamContrast::kMinPixels;
+    for (int k : s) c.measurable = c.measurable && k >= SeamContrast::kMinPixels;
   if (!c.measurable) return c;
-  double mean[2][2], v[2][2];
-  for (int s = 0; s < 2; ++s)
-    for (int b = 0; b < 2; ++b) {
-      const double n = c.pixels[s][b];
-      mean[s][b] = sum[s][b] / n;
-      v[s][b] = vsum[s][b] / (n * n);
+  // Residual of each side's seam band over its fitted quadratics, r_s = (sum lum - sum
+  // predicted) / n_s: linear in the pixels, so its noise variance is the sum of the squared
+  // weights times each pixel's variance (seam pixels 1 / n_s, fitted pixels -x^T u / n_s).
+  double resid[2] = {}, var[2] = {}, pred[2] = {};
+  for (size_t ck = 0; ck < fits.size(); ++ck)
+    for (int s = 0; s < 2; ++s) {
+      const SideFit& f = fits[ck][size_t(s)];
+      if (!f.ok) continue;
+      resid[s] += f.seam_sum - f.predicted;
+      pred[s] += f.predicted;
     }
-  c.contrast = 0.5 * ((mean[0][0] - mean[0][1]) + (mean[1][0] - mean[1][1]));
-  c.std_error = 0.5 * std::sqrt(v[0][0] + v[0][1] + v[1][0] + v[1][1]);
-  c.reference = 0.5 * (mean[0][1] + mean[1][1]);
+  // The fit's own misfit, binned by distance (half a band per bin) over the fitted bands.
+  const int nbins = int(std::ceil(2 * reach / band));
+  std::vector<std::array<double, 3>> bins(size_t(2 * nbins));  // n, sum of residuals, sum of variances
+  for (const BandPixel& q : px) {
+    const SideFit& f = fits[size_t(q.chunk)][size_t(q.side)];
+    if (!f.ok) continue;
+    const double w = q.seam ? 1.0 : -(f.u[0] + f.u[1] * q.t + f.u[2] * q.t * q.t);
+    var[q.side] += w * w * q.var;
+    if (q.seam) continue;
+    auto& bin = bins[size_t(q.side * nbins + std::min(nbins - 1, int(q.t * reach * 2 / band)))];
+    bin[0] += 1;
+    bin[1] += q.lum - (f.beta[0] + f.beta[1] * q.t + f.beta[2] * q.t * q.t);
+    bin[2] += q.var;
+  }
+  // Lack of fit: how far the bins' mean residuals scatter beyond their noise, per bin, after
+  // the 3 coefficients. A surface that is not quadratic across the fitted bands (an ear's
+  // fold a few pixels off the cut) may be as far off at the seam band, so this variance is
+  // added to the side's: z then says "stands out from the noise AND from how well the
+  // surface next to it follows a smooth curve".
+  double lof[2] = {};
+  for (int s = 0; s < 2; ++s) {
+    double excess = 0;
+    int used = 0;
+    for (int k = 0; k < nbins; ++k) {
+      const auto& bin = bins[size_t(s * nbins + k)];
+      if (bin[0] < 1) continue;
+      const double m = bin[1] / bin[0];
+      excess += m * m - bin[2] / (bin[0] * bin[0]);
+      ++used;
+    }
+    lof[s] = used > 3 ? std::max(0.0, excess / (used - 3)) : 0.0;
+  }
+  for (int s = 0; s < 2; ++s) {
+    resid[s] /= n[s];
+    pred[s] /= n[s];
+    var[s] = var[s] / (double(n[s]) * n[s]) + lof[s];
+  }
+  // The two sides are two estimates of the seam's effect (light lost or gained at a cut
+  // shows on both): combine them by their precision, so that a side whose surface is not
+  // smooth near the cut counts for less.
+  const double w0 = var[0] > 0 && var[1] > 0 ? var[1] / (var[0] + var[1]) : 0.5, w1 = 1 - w0;
+  c.contrast = w0 * resid[0] + w1 * resid[1];
+  c.std_error = std::sqrt(w0 * w0 * var[0] + w1 * w1 * var[1]);
+  c.reference = w0 * pred[0] + w1 * pred[1];
   c.relative = c.reference > 0 ? c.contrast / c.reference : 0.0;
   c.z = c.std_error > 0 ? c.contrast / c.std_error : (c.contrast == 0 ? 0.0 : std::copysign(1e30, c.contrast));
+  c.misfit[0] = std::sqrt(lof[0]);
+  c.misfit[1] = std::sqrt(lof[1]);
   return c;
 }
 

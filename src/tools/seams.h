@@ -11,18 +11,25 @@
 /// boundaries are diced differently still match where the boundary is straight between
 /// vertices.
 ///
-/// Its contrast in a rendered frame compares bands of pixels along the seam's visible
-/// projection. For each side X (the pixels whose camera ray hits object X) let S0_X be
-/// the mean luminance of X's pixels within `band` pixels of the seam and S1_X the mean
-/// of X's pixels between 2 band and 4 band: contrast C = ((S0_a - S1_a) + (S0_b - S1_b)) / 2,
-/// the excess of the seam band over the bands parallel to it. A smooth image (constant or
-/// linear across the seam, or a step between the two objects' colours) gives C = 0 up to
-/// its curvature; a seam that darkens or brightens the surface near the cut does not.
+/// Its contrast in a rendered frame is the seam band's departure from a smooth fit of the
+/// surface next to it. Every pixel within `reach` bands of the seam's visible projection
+/// belongs to the side X whose object its camera ray hits, lies at distance d from the seam
+/// and to the stretch of seam (a tile of `chunk` bands) that its nearest seam point lies in.
+/// Per stretch and side, a quadratic in d is fitted by least squares to the pixels at
+/// band <= d < reach band, and extrapolated over the seam band (d < band): the side's
+/// residual r_X is the seam band's mean luminance minus the fit there. A step between the
+/// objects' colours, a gradient, shading that curves across the cut or has a kink at it
+/// (a crest, a groove, a crease the cut follows) is absorbed by the fits; a line at the seam
+/// narrower than the fitted bands (light lost or gained at the cut) is not.
 /// The frame is rendered twice with independent seeds (half the samples each); their mean
 /// is the image, and (Y1 - Y2)^2 / 4 is an unbiased estimate of the variance of each pixel's
 /// mean luminance whatever the sampler's stratification (a per-sample variance s^2 / n would
 /// overstate it for stratified samples). Pixels are independent estimates (filter importance
-/// sampling), so var C is the sum of these over the band sizes squared, and
+/// sampling) and r_X is linear in them, so its noise variance is the sum of its squared
+/// weights times these. To it is added the fit's lack of fit: the excess of the scatter of
+/// the fitted bands' mean residuals (half-band bins) over their noise, a surface that does
+/// not follow a quadratic beside the cut (an ear's fold) being as uncertain at the seam.
+/// The two sides are combined by inverse variance: C = w_a r_a + w_b r_b, and
 /// z = C / sqrt(var C).
 
 #include <cstdint>
@@ -64,21 +71,26 @@ double scene_diagonal(const std::vector<SeamMesh>& meshes);
 std::vector<SeamMesh> seam_meshes(const RenderScene& scene, float time = 0.5f);
 
 struct SeamContrastOptions {
-  float band = 2.0f;  ///< seam band half-width in pixels; the reference bands lie at 2..4 band
+  float band = 2.0f;   ///< seam band half-width in pixels; the fitted bands lie at 1..`reach` band
+  float reach = 6.0f;  ///< outer edge of the fitted bands, in bands (at least 3)
+  float chunk = 8.0f;  ///< length of the stretches of seam fitted on their own, in bands
 };
 
 /// How a seam shows in one frame.
 struct SeamContrast {
   int visible_points = 0;   ///< seam sample points (every half pixel or less) in the frame and unoccluded
   double visible_px = 0;    ///< their projected length in pixels
-  int pixels[2][2] = {};    ///< [side a/b][seam band / reference band] pixel counts
+  int pixels[2][2] = {};    ///< [side a/b][seam band / fitted bands] pixel counts (counted stretches)
+  int chunks = 0;           ///< stretches of seam with both sides fitted
   double contrast = 0;      ///< C (luminance, scene-linear)
   double std_error = 0;     ///< sqrt(var C)
-  double reference = 0;     ///< mean luminance of the two reference bands
+  double reference = 0;     ///< the fits' mean luminance over the seam band (the surface without the seam)
   double relative = 0;      ///< C / reference
   double z = 0;             ///< C / std_error (0 when not measurable)
+  double misfit[2] = {};    ///< per side: RMS lack of fit of the quadratics beyond noise (luminance)
   bool measurable = false;  ///< every band has at least kMinPixels pixels
   static constexpr int kMinPixels = 8;
+  static constexpr int kMinFitPixels = 12;  ///< per side of a stretch, for its 3 coefficients
 };
 
 /// Which object each pixel's centre sees (a pinhole ray at mid-shutter), -1 for none.
