@@ -7,11 +7,13 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <sstream>
 
 #include "src/tools/seams.h"
@@ -368,6 +370,118 @@ TEST(Seams, FinderMatchesSharedBoundariesOnly) {
   meshes[1] = square(1.001, 0, 1, 1);
   EXPECT_EQ(find_seams(meshes, 1e-5).size(), 0u);
   EXPECT_EQ(find_seams(meshes, 2e-3).size(), 2u);  // a looser tolerance finds both again
+}
+
+// --- the contrast statistic on synthetic renders ---------------------------------------
+
+/// Two independent "renders" of a W x W frame with a vertical seam at x = W / 2 between
+/// object 0 (left) and 1 (right): luminance profile(s) (s the signed distance in pixels of
+/// the pixel centre, negative on the left) plus Gaussian noise of `sigma` per render.
+struct SyntheticFrame {
+  int w = 128;
+  Seam seam;
+  std::vector<Vec2> points;
+  std::vector<int> ids;
+  Image first, second;
+  SyntheticFrame(const std::function<double(double)>& profile, double sigma, uint64_t seed = 7) {
+    seam.a = 0;
+    seam.b = 1;
+    first = Image(w, w, {"R", "G", "B"});
+    second = first;
+    ids.assign(size_t(w) * w, 0);
+    for (float y = 0; y < float(w); y += 0.5f) points.push_back({float(w) / 2, y});
+    uint64_t st = seed;
+    auto uniform = [&] {  // splitmix64: the same noise on every platform
+      st += 0x9e3779b97f4a7c15ULL;
+      uint64_t z = st;
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      return (double((z ^ (z >> 31)) >> 11) + 0.5) / 9007199254740992.0;
+    };
+    auto gauss = [&] { return std::sqrt(-2 * std::log(uniform())) * std::cos(2 * kPi * uniform()); };
+    for (int y = 0; y < w; ++y)
+      for (int x = 0; x < w; ++x) {
+        const double s = x + 0.5 - w / 2.0;
+        ids[size_t(y) * w + x] = s < 0 ? 0 : 1;
+        const float l1 = float(profile(s) + sigma * gauss()), l2 = float(profile(s) + sigma * gauss());
+        for (int k = 0; k < 3; ++k) first.pixel(x, y)[k] = l1, second.pixel(x, y)[k] = l2;
+      }
+  }
+  SeamContrast contrast() const { return seam_contrast(seam, points, ids, first, second); }
+  /// The statistic `dermis seams` used before the fit (seam band within 2 px against the
+  /// bands 4..8 px off it, per side): what the cases below are hard for.
+  std::pair<double, double> band_contrast() const {
+    double sum[2][2] = {}, vs[2][2] = {}, n[2][2] = {};
+    for (int y = 0; y < w; ++y)
+      for (int x = 0; x < w; ++x) {
+        const double s = x + 0.5 - w / 2.0, d = std::abs(s);
+        const int side = s < 0 ? 0 : 1, b = d < 2 ? 0 : d >= 4 && d < 8 ? 1 : -1;
+        if (b < 0) continue;
+        const double y1 = first.pixel(x, y)[1], y2 = second.pixel(x, y)[1];
+        sum[side][b] += 0.5 * (y1 + y2);
+        vs[side][b] += 0.25 * (y1 - y2) * (y1 - y2);
+        n[side][b] += 1;
+      }
+    double c = 0, v = 0, ref = 0;
+    for (int sd = 0; sd < 2; ++sd) {
+      c += 0.5 * (sum[sd][0] / n[sd][0] - sum[sd][1] / n[sd][1]);
+      v += 0.25 * (vs[sd][0] / (n[sd][0] * n[sd][0]) + vs[sd][1] / (n[sd][1] * n[sd][1]));
+      ref += 0.5 * sum[sd][1] / n[sd][1];
+    }
+    return {c / ref, c / std::sqrt(v)};
+  }
+};
+
+TEST(SeamContrast, ShadingThatCurvesAcrossTheCutIsNoSeam) {
+  // A surface lit most at the cut (a crest along it, as under the nose and above the chin
+  // of examples/06_painted_head): cos(s / 18 px), plus a 10 % colour step between the
+  // objects and a gradient. The noise (4 % per render, about what 64 spp leave on the
+  // example) makes the curvature very significant for the band statistic.
+  SyntheticFrame f([](double s) { return (s < 0 ? 0.5 : 0.45) * std::cos(s / 18.0) * (1 + 0.004 * s); }, 0.02);
+  const auto [band_rel, band_z] = f.band_contrast();
+  EXPECT_GT(band_rel, 0.01);  // the premise: the band statistic calls this a bright seam
+  EXPECT_GT(band_z, 10);
+  const SeamContrast c = f.contrast();
+  ASSERT_TRUE(c.measurable);
+  EXPECT_LT(std::abs(c.z), 4) << c.relative << " " << c.z;
+  EXPECT_LT(std::abs(c.relative), 0.005) << c.relative;
+  std::cout << "crest: band statistic " << 100 * band_rel << "% z " << band_z << "; fit " << 100 * c.relative
+            << "% z " << c.z << "\n";
+}
+
+TEST(SeamContrast, NarrowDarkLineAtTheCutIsFound) {
+  // The same crest with the light a split set loses at the cut: -20 % at the cut, falling
+  // off over 1.5 px (the blue and green mean free paths of the example in pixels).
+  auto crest = [](double s) { return (s < 0 ? 0.5 : 0.45) * std::cos(s / 18.0) * (1 + 0.004 * s); };
+  SyntheticFrame f([&](double s) { return crest(s) * (1 - 0.2 * std::exp(-std::abs(s) / 1.5)); }, 0.02);
+  const SeamContrast c = f.contrast();
+  ASSERT_TRUE(c.measurable);
+  EXPECT_LT(c.z, -6) << c.relative << " " << c.z;
+  EXPECT_LT(c.relative, -0.05) << c.relative;
+  // A faint line (3 % deep, 1 px) is found as well: the fit does not swallow a line.
+  SyntheticFrame faint([&](double s) { return crest(s) * (1 - 0.03 * std::exp(-std::abs(s) / 1.0)); }, 0.006);
+  const SeamContrast cf = faint.contrast();
+  EXPECT_LT(cf.z, -4) << cf.relative << " " << cf.z;
+  EXPECT_LT(cf.relative, -0.005) << cf.relative;
+  std::cout << "dark line: " << 100 * c.relative << "% z " << c.z << "; faint: " << 100 * cf.relative << "% z "
+            << cf.z << "\n";
+}
+
+TEST(SeamContrast, StandardErrorMatchesTheScatter) {
+  // Pure noise on a curved profile: over independent noise seeds the z-scores have unit
+  // spread and no offset (the error propagation through the fit is right).
+  double sum = 0, sum2 = 0;
+  const int n = 40;
+  for (int k = 0; k < n; ++k) {
+    SyntheticFrame f([](double s) { return 0.4 * std::cos(s / 15.0); }, 0.02, 100 + uint64_t(k));
+    const double z = f.contrast().z;
+    sum += z;
+    sum2 += z * z;
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_LT(std::abs(mean), 0.6) << mean;  // 3.8 standard errors of the mean of 40
+  EXPECT_GT(sd, 0.7) << sd;
+  EXPECT_LT(sd, 1.35) << sd;
 }
 
 TEST(Seams, BadInputExitsTwo) {
