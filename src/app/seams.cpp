@@ -114,7 +114,11 @@ int run_seams(const SeamsCommand& cmd) {
     int visible = 0;
     for (const Seam& s : seams) {
       Row r{&s, {}, visible_seam_points(*scene, s, img.width, img.height)};
-      r.contrast = seam_contrast(s, r.points, ids, first, second, co);
+      SeamContrastOptions so = co;
+      so.profile_px = seam_profile_pixels(*scene, s, profile_cut_reach(scene->material(s.a)),
+                                          profile_cut_reach(scene->material(s.b)), img.width,
+                                          img.height);
+      r.contrast = seam_contrast(s, r.points, ids, first, second, so);
       r.visible =
           r.contrast.measurable && std::abs(r.contrast.z) >= cmd.z && std::abs(r.contrast.relative) >= cmd.min_contrast;
       visible += r.visible;

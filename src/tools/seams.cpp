@@ -246,52 +246,151 @@ std::vector<Vec2> visible_seam_points(const RenderScene& scene, const Seam& seam
   return out;
 }
 
+double profile_cut_reach(const Material& m, double fraction) {
+  if (!m.is_subsurface()) return 0;
+  // why: a textured albedo or scale reports its documented constant; the profile's width
+  // depends on the albedo only through Burley's fit, weakly.
+  Rgb albedo = m.albedo.value;
+  for (int k = 0; k < 3; ++k)
+    if (!(albedo[k] > 0)) albedo[k] = 0.5f;
+  const float scale = m.subsurface.scale.value > 0 ? m.subsurface.scale.value : 1.0f;
+  const RgbProfile prof = m.subsurface.profile.build(albedo, scale);
+  const double lw[3] = {0.2126, 0.7152, 0.0722};
+  double wsum = 0;
+  for (int k = 0; k < 3; ++k)
+    if (prof.active(k)) wsum += lw[k];
+  const double rmax = prof.rmax();
+  if (!(wsum > 0) || !(rmax > 0)) return 0;
+  // The mass of the luminance-weighted profile beyond a line at distance x: of the ring at
+  // radius r > x the fraction acos(x / r) / pi lies across it.
+  auto across = [&](double x) {
+    constexpr int kSteps = 2000;
+    double sum = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (!prof.active(k)) continue;
+      for (const WeightedLobe& wl : prof.channels[size_t(k)].lobes) {
+        const double hi = wl.lobe.rmax();
+        if (!(hi > x)) continue;
+        double prev = wl.lobe.cdf(x), mass = 0;
+        for (int i = 1; i <= kSteps; ++i) {
+          const double r1 = x + (hi - x) * double(i) / kSteps, rm = x + (hi - x) * (double(i) - 0.5) / kSteps;
+          const double c1 = wl.lobe.cdf(r1);
+          mass += (c1 - prev) * std::acos(std::min(1.0, x / rm)) / 3.14159265358979323846;
+          prev = c1;
+        }
+        sum += lw[k] / wsum * double(wl.weight) * mass;
+      }
+    }
+    return sum;
+  };
+  double lo = 0, hi = rmax;
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (across(mid) > fraction ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+float seam_profile_pixels(const RenderScene& scene, const Seam& seam, double reach_a, double reach_b, int width,
+                          int height) {
+  const double reach = std::max(reach_a, reach_b);
+  if (!(reach > 0)) return 0;
+  const Camera& cam = *scene.camera;
+  const Transform c2w = cam.camera_to_world(0.5f);
+  const Vec3 eye = c2w.point({0, 0, 0});
+  std::vector<float> px;
+  for (size_t i = 0; i + 1 < seam.segments.size(); i += 2) {
+    const Vec3 p = seam.segments[i], q = seam.segments[i + 1], x = (p + q) * 0.5f;
+    Vec2 rx, ry;
+    if (!cam.project(x, 0.5f, rx) || !(rx.x >= 0 && rx.y >= 0 && rx.x < float(width) && rx.y < float(height)))
+      continue;
+    // A displacement of `reach` across the view ray (no foreshortening: the widest the
+    // profile can look at this depth).
+    const Vec3 view = normalize(x - eye);
+    Vec3 side = cross(view, q - p);
+    if (!(length(side) > 0)) side = cross(view, Vec3{0, 1, 0});
+    if (!(length(side) > 0)) continue;
+    side = normalize(side);
+    if (!cam.project(x + side * float(reach), 0.5f, ry)) continue;
+    px.push_back(plen(ry - rx));
+  }
+  if (px.empty()) return 0;
+  std::nth_element(px.begin(), px.begin() + px.size() / 2, px.end());
+  return px[px.size() / 2];
+}
+
 namespace {
 
 /// The pixels around a seam with what the fit needs of each.
 struct BandPixel {
   int chunk;   ///< index of the stretch of seam its nearest seam point lies in
   int side;    ///< 0: object a, 1: object b
-  bool seam;   ///< within `band` of the seam (else in the fitted bands)
-  double t;    ///< distance to the seam / the fit's reach, in [0, 1)
+  bool seam;   ///< within the seam band (else in the fitted bands)
+  double s;    ///< signed distance to the seam / the fit's outer edge, in (-1, 1): negative on a's side
   double lum;  ///< mean luminance of the two renders
   double var;  ///< unbiased variance of `lum`: (Y1 - Y2)^2 / 4
 };
 
-/// Least-squares sums of one side of one stretch: a quadratic in t fitted to the pixels of
-/// the fitted bands, and the seam band's pixels to compare with it.
-struct SideFit {
-  double m[3][3] = {};      ///< sum of x x^T over fitted pixels, x = (1, t, t^2)
-  double xl[3] = {};        ///< sum of x * lum over fitted pixels
-  double xs[3] = {};        ///< sum of x over seam pixels
-  double seam_sum = 0;      ///< sum of lum over seam pixels
-  int fit_n = 0, seam_n = 0;
-  double inv[3][3] = {};    ///< m^-1 (when `ok`)
+/// Terms of the joint fit of one stretch: an intercept per side (a step between the
+/// objects' colours), one slope and one curvature shared across the cut.
+constexpr int kTerms = 4;
+
+void basis(int side, double s, double x[kTerms]) {
+  x[0] = side == 0 ? 1.0 : 0.0;
+  x[1] = side == 1 ? 1.0 : 0.0;
+  x[2] = s;
+  x[3] = s * s;
+}
+
+/// Least-squares sums of one stretch: the joint fit to the fitted bands of both sides, and
+/// the seam band's pixels to compare with it.
+struct StretchFit {
+  double m[kTerms][kTerms] = {};  ///< sum of x x^T over fitted pixels
+  double xl[kTerms] = {};         ///< sum of x * lum over fitted pixels
+  double xs[kTerms] = {};         ///< sum of x over seam pixels
+  double seam_sum = 0;            ///< sum of lum over seam pixels
+  int fit_n[2] = {}, seam_n[2] = {};
+  double inv[kTerms][kTerms] = {};  ///< m^-1 (when `ok`)
   bool ok = false;
-  double beta[3] = {};      ///< the quadratic's coefficients
-  double predicted = 0;     ///< sum over seam pixels of the fitted quadratic
-  double u[3] = {};         ///< m^-1 xs: the seam prediction's weights on the fitted pixels
+  double beta[kTerms] = {};  ///< the fit's coefficients
+  double predicted = 0;      ///< sum over seam pixels of the fit
+  double u[kTerms] = {};     ///< m^-1 xs: the seam prediction's weights on the fitted pixels
 };
 
-/// Inverts the symmetric 3x3 `a`; false when it is singular or badly conditioned (the
-/// fitted pixels do not span enough distances to pin a quadratic).
-bool invert3(const double a[3][3], double out[3][3]) {
-  const double c00 = a[1][1] * a[2][2] - a[1][2] * a[2][1], c01 = a[1][2] * a[2][0] - a[1][0] * a[2][2],
-               c02 = a[1][0] * a[2][1] - a[1][1] * a[2][0];
-  const double det = a[0][0] * c00 + a[0][1] * c01 + a[0][2] * c02;
+/// Inverts the symmetric positive definite `a` (Gauss-Jordan with partial pivoting); false
+/// when it is singular or badly conditioned (the fitted pixels do not span enough
+/// distances on both sides to pin the fit).
+bool invert(const double a[kTerms][kTerms], double out[kTerms][kTerms]) {
+  double w[kTerms][2 * kTerms] = {};
+  double diag = 1;
+  for (int i = 0; i < kTerms; ++i) {
+    for (int j = 0; j < kTerms; ++j) w[i][j] = a[i][j];
+    w[i][kTerms + i] = 1;
+    diag *= a[i][i];
+  }
+  if (!(diag > 0)) return false;
+  double det = 1;
+  for (int c = 0; c < kTerms; ++c) {
+    int piv = c;
+    for (int r = c + 1; r < kTerms; ++r)
+      if (std::abs(w[r][c]) > std::abs(w[piv][c])) piv = r;
+    if (!(std::abs(w[piv][c]) > 0)) return false;
+    if (piv != c)
+      for (int j = 0; j < 2 * kTerms; ++j) std::swap(w[c][j], w[piv][j]);
+    det *= w[c][c];
+    const double d = w[c][c];
+    for (int j = 0; j < 2 * kTerms; ++j) w[c][j] /= d;
+    for (int r = 0; r < kTerms; ++r) {
+      if (r == c) continue;
+      const double f = w[r][c];
+      for (int j = 0; j < 2 * kTerms; ++j) w[r][j] -= f * w[c][j];
+    }
+  }
   // why: relative to the product of the diagonal (Hadamard's bound), so that the test does
   // not depend on the pixel count; 1e-9 is far below any usable spread of distances.
-  const double scale = a[0][0] * a[1][1] * a[2][2];
-  if (!(scale > 0) || !(std::abs(det) > 1e-9 * scale)) return false;
-  out[0][0] = c00 / det;
-  out[0][1] = (a[0][2] * a[2][1] - a[0][1] * a[2][2]) / det;
-  out[0][2] = (a[0][1] * a[1][2] - a[0][2] * a[1][1]) / det;
-  out[1][0] = c01 / det;
-  out[1][1] = (a[0][0] * a[2][2] - a[0][2] * a[2][0]) / det;
-  out[1][2] = (a[0][2] * a[1][0] - a[0][0] * a[1][2]) / det;
-  out[2][0] = c02 / det;
-  out[2][1] = (a[0][1] * a[2][0] - a[0][0] * a[2][1]) / det;
-  out[2][2] = (a[0][0] * a[1][1] - a[0][1] * a[1][0]) / det;
+  if (!(std::abs(det) > 1e-9 * diag)) return false;
+  for (int i = 0; i < kTerms; ++i)
+    for (int j = 0; j < kTerms; ++j) out[i][j] = w[i][kTerms + j];
   return true;
 }
 
@@ -308,13 +407,18 @@ SeamContrast seam_contrast(const Seam& seam, const std::vector<Vec2>& points, co
   const int W = first.width, H = first.height;
   if (points.empty() || second.width != W || second.height != H) return c;
   const float band = std::max(options.band, 0.5f);
-  const float reach = std::max(options.reach, 3.0f) * band;
-  const float chunk = std::max(options.chunk, 2.0f) * band;
+  // The seam band covers the reach of the subsurface profile (where a split set darkens
+  // both sides); the fitted bands lie beyond it, as wide again (at least reach - 1 bands).
+  const float inner = std::max(band, options.profile_px);
+  const float outer = inner + std::max((std::max(options.reach, 3.0f) - 1) * band, options.fit_scale * inner);
+  const float chunk = std::max(std::max(options.chunk, 2.0f) * band, outer);
+  c.band_px = inner;
+  c.outer_px = outer;
   // Distance of each pixel centre near the seam to the nearest visible seam point, and
   // which point that is.
   std::vector<float> dist(size_t(W) * H, std::numeric_limits<float>::infinity());
   std::vector<int> nearest(size_t(W) * H, -1);
-  const int r = int(std::ceil(reach)) + 1;
+  const int r = int(std::ceil(outer)) + 1;
   for (size_t k = 0; k < points.size(); ++k) {
     const Vec2 p = points[k];
     const int x0 = std::max(0, int(p.x) - r), x1 = std::min(W - 1, int(p.x) + r);
@@ -334,122 +438,127 @@ SeamContrast seam_contrast(const Seam& seam, const std::vector<Vec2>& points, co
     for (int x = 0; x < W; ++x) {
       const size_t i = size_t(y) * W + x;
       const float d = dist[i];
-      if (!(d < reach)) continue;
+      if (!(d < outer)) continue;
       const int side = ids[i] == int(seam.a) ? 0 : ids[i] == int(seam.b) ? 1 : -1;
       if (side < 0) continue;
       const Vec2 p = points[size_t(nearest[i])];
       const auto tile = std::make_pair(int(std::floor(p.x / chunk)), int(std::floor(p.y / chunk)));
       const int ck = chunk_of_tile.emplace(tile, int(chunk_of_tile.size())).first->second;
       const double y1 = luma(first.pixel(x, y)), y2 = luma(second.pixel(x, y));
-      px.push_back({ck, side, d < band, double(d) / reach, 0.5 * (y1 + y2), 0.25 * (y1 - y2) * (y1 - y2)});
+      const double s = (side == 0 ? -1.0 : 1.0) * double(d) / outer;
+      px.push_back({ck, side, d < inner, s, 0.5 * (y1 + y2), 0.25 * (y1 - y2) * (y1 - y2)});
     }
-  // The least-squares sums per stretch and side.
-  std::vector<std::array<SideFit, 2>> fits(chunk_of_tile.size());
+  // The least-squares sums per stretch.
+  std::vector<StretchFit> fits(chunk_of_tile.size());
   for (const BandPixel& q : px) {
-    SideFit& f = fits[size_t(q.chunk)][size_t(q.side)];
-    const double x[3] = {1.0, q.t, q.t * q.t};
+    StretchFit& f = fits[size_t(q.chunk)];
+    double x[kTerms];
+    basis(q.side, q.s, x);
     if (q.seam) {
-      for (int k = 0; k < 3; ++k) f.xs[k] += x[k];
+      for (int k = 0; k < kTerms; ++k) f.xs[k] += x[k];
       f.seam_sum += q.lum;
-      ++f.seam_n;
+      ++f.seam_n[q.side];
     } else {
-      for (int k = 0; k < 3; ++k) {
+      for (int k = 0; k < kTerms; ++k) {
         f.xl[k] += x[k] * q.lum;
-        for (int l = 0; l < 3; ++l) f.m[k][l] += x[k] * x[l];
+        for (int l = 0; l < kTerms; ++l) f.m[k][l] += x[k] * x[l];
       }
-      ++f.fit_n;
+      ++f.fit_n[q.side];
     }
   }
-  // A stretch counts when both sides can be fitted and have seam pixels to compare.
-  int n[2] = {0, 0};
-  for (auto& both : fits) {
-    bool ok = true;
-    for (SideFit& f : both) {
-      f.ok = f.seam_n >= 1 && f.fit_n >= SeamContrast::kMinFitPixels && invert3(f.m, f.inv);
-      ok = ok && f.ok;
-    }
-    for (SideFit& f : both) {
-      f.ok = ok;
-      if (!ok) continue;
-      for (int k = 0; k < 3; ++k)
-        for (int l = 0; l < 3; ++l) {
-          f.beta[k] += f.inv[k][l] * f.xl[l];
-          f.u[k] += f.inv[k][l] * f.xs[l];
-        }
-      for (int k = 0; k < 3; ++k) f.predicted += f.beta[k] * f.xs[k];
-    }
-    if (ok) ++c.chunks;
-  }
-  for (size_t ck = 0; ck < fits.size(); ++ck)
-    for (int s = 0; s < 2; ++s)
-      if (fits[ck][size_t(s)].ok) {
-        n[s] += fits[ck][size_t(s)].seam_n;
-        c.pixels[s][0] += fits[ck][size_t(s)].seam_n;
-        c.pixels[s][1] += fits[ck][size_t(s)].fit_n;
+  // A stretch counts when both sides have fitted pixels enough and seam pixels to compare.
+  for (StretchFit& f : fits) {
+    f.ok = f.seam_n[0] + f.seam_n[1] >= 1 && std::min(f.fit_n[0], f.fit_n[1]) >= SeamContrast::kMinFitPixels &&
+           invert(f.m, f.inv);
+    if (!f.ok) continue;
+    for (int k = 0; k < kTerms; ++k)
+      for (int l = 0; l < kTerms; ++l) {
+        f.beta[k] += f.inv[k][l] * f.xl[l];
+        f.u[k] += f.inv[k][l] * f.xs[l];
       }
+    for (int k = 0; k < kTerms; ++k) f.predicted += f.beta[k] * f.xs[k];
+    ++c.chunks;
+    for (int s = 0; s < 2; ++s) {
+      c.pixels[s][0] += f.seam_n[s];
+      c.pixels[s][1] += f.fit_n[s];
+    }
+  }
   c.measurable = c.chunks > 0;
   for (auto& s : c.pixels)
     for (int k : s) c.measurable = c.measurable && k >= SeamContrast::kMinPixels;
   if (!c.measurable) return c;
-  // Residual of each side's seam band over its fitted quadratics, r_s = (sum lum - sum
-  // predicted) / n_s: linear in the pixels, so its noise variance is the sum of the squared
-  // weights times each pixel's variance (seam pixels 1 / n_s, fitted pixels -x^T u / n_s).
-  double resid[2] = {}, var[2] = {}, pred[2] = {};
-  for (size_t ck = 0; ck < fits.size(); ++ck)
-    for (int s = 0; s < 2; ++s) {
-      const SideFit& f = fits[ck][size_t(s)];
-      if (!f.ok) continue;
-      resid[s] += f.seam_sum - f.predicted;
-      pred[s] += f.predicted;
-    }
-  // The fit's own misfit, binned by distance (half a band per bin) over the fitted bands.
-  const int nbins = int(std::ceil(2 * reach / band));
-  std::vector<std::array<double, 3>> bins(size_t(2 * nbins));  // n, sum of residuals, sum of variances
+  // Per stretch k, the residual of its seam band over its fit, r_k = (sum lum - sum
+  // predicted) / n_k over the seam pixels of both sides: linear in the pixels, so its noise
+  // variance is the sum of the squared weights times each pixel's variance (seam pixels
+  // 1 / n_k, fitted pixels -x^T u / n_k).
+  const size_t nk = fits.size();
+  std::vector<double> noise(nk, 0.0);
+  // The fit's own misfit per stretch, binned by signed distance (half a band per bin) over
+  // the fitted bands: n, sum of residuals, sum of variances.
+  const float bin_w = 0.5f * band;
+  const int half_bins = int(std::ceil(outer / bin_w));
+  std::vector<std::array<double, 3>> bins(nk * size_t(2 * half_bins));
   for (const BandPixel& q : px) {
-    const SideFit& f = fits[size_t(q.chunk)][size_t(q.side)];
+    const StretchFit& f = fits[size_t(q.chunk)];
     if (!f.ok) continue;
-    const double w = q.seam ? 1.0 : -(f.u[0] + f.u[1] * q.t + f.u[2] * q.t * q.t);
-    var[q.side] += w * w * q.var;
+    double x[kTerms];
+    basis(q.side, q.s, x);
+    double w = 1.0;
+    if (!q.seam) {
+      w = 0;
+      for (int k = 0; k < kTerms; ++k) w -= x[k] * f.u[k];
+    }
+    noise[size_t(q.chunk)] += w * w * q.var;
     if (q.seam) continue;
-    auto& bin = bins[size_t(q.side * nbins + std::min(nbins - 1, int(q.t * reach * 2 / band)))];
+    double fit = 0;
+    for (int k = 0; k < kTerms; ++k) fit += f.beta[k] * x[k];
+    const int k = std::clamp(int(std::floor(q.s * outer / bin_w)) + half_bins, 0, 2 * half_bins - 1);
+    auto& bin = bins[size_t(q.chunk) * size_t(2 * half_bins) + size_t(k)];
     bin[0] += 1;
-    bin[1] += q.lum - (f.beta[0] + f.beta[1] * q.t + f.beta[2] * q.t * q.t);
+    bin[1] += q.lum - fit;
     bin[2] += q.var;
   }
-  // Lack of fit: how far the bins' mean residuals scatter beyond their noise, per bin, after
-  // the 3 coefficients. A surface that is not quadratic across the fitted bands (an ear's
-  // fold a few pixels off the cut) may be as far off at the seam band, so this variance is
-  // added to the side's: z then says "stands out from the noise AND from how well the
-  // surface next to it follows a smooth curve".
-  double lof[2] = {};
-  for (int s = 0; s < 2; ++s) {
+  // Lack of fit: how far a stretch's bins' mean residuals scatter beyond their noise, per
+  // bin, after the fit's coefficients. A surface that does not follow the fit beside the cut
+  // (an ear's fold a few pixels off it) may be as far off over the seam band, so this
+  // variance is added to the stretch's: z then says "stands out from the noise AND from how
+  // well the surface next to it follows a smooth curve". The stretches are combined by
+  // their precision, so that one where the surface is not smooth counts for less.
+  double sum_w = 0, resid = 0, pred = 0, lof_sum = 0;
+  int lof_n = 0;
+  for (size_t ck = 0; ck < nk; ++ck) {
+    const StretchFit& f = fits[ck];
+    if (!f.ok) continue;
+    const double n = double(f.seam_n[0] + f.seam_n[1]);
     double excess = 0;
     int used = 0;
-    for (int k = 0; k < nbins; ++k) {
-      const auto& bin = bins[size_t(s * nbins + k)];
+    for (int k = 0; k < 2 * half_bins; ++k) {
+      const auto& bin = bins[ck * size_t(2 * half_bins) + size_t(k)];
       if (bin[0] < 1) continue;
       const double m = bin[1] / bin[0];
       excess += m * m - bin[2] / (bin[0] * bin[0]);
       ++used;
     }
-    lof[s] = used > 3 ? std::max(0.0, excess / (used - 3)) : 0.0;
+    const double lof = used > kTerms ? std::max(0.0, excess / (used - kTerms)) : 0.0;
+    const double v = noise[ck] / (n * n) + lof;
+    if (!(v > 0)) continue;
+    const double w = 1 / v;
+    sum_w += w;
+    resid += w * (f.seam_sum - f.predicted) / n;
+    pred += w * f.predicted / n;
+    lof_sum += lof;
+    ++lof_n;
   }
-  for (int s = 0; s < 2; ++s) {
-    resid[s] /= n[s];
-    pred[s] /= n[s];
-    var[s] = var[s] / (double(n[s]) * n[s]) + lof[s];
+  if (!(sum_w > 0)) {
+    c.measurable = false;
+    return c;
   }
-  // The two sides are two estimates of the seam's effect (light lost or gained at a cut
-  // shows on both): combine them by their precision, so that a side whose surface is not
-  // smooth near the cut counts for less.
-  const double w0 = var[0] > 0 && var[1] > 0 ? var[1] / (var[0] + var[1]) : 0.5, w1 = 1 - w0;
-  c.contrast = w0 * resid[0] + w1 * resid[1];
-  c.std_error = std::sqrt(w0 * w0 * var[0] + w1 * w1 * var[1]);
-  c.reference = w0 * pred[0] + w1 * pred[1];
+  c.contrast = resid / sum_w;
+  c.reference = pred / sum_w;
+  c.std_error = std::sqrt(1 / sum_w);
   c.relative = c.reference > 0 ? c.contrast / c.reference : 0.0;
   c.z = c.std_error > 0 ? c.contrast / c.std_error : (c.contrast == 0 ? 0.0 : std::copysign(1e30, c.contrast));
-  c.misfit[0] = std::sqrt(lof[0]);
-  c.misfit[1] = std::sqrt(lof[1]);
+  c.misfit = lof_n ? std::sqrt(lof_sum / lof_n) : 0.0;
   return c;
 }
 

@@ -12,25 +12,30 @@
 /// vertices.
 ///
 /// Its contrast in a rendered frame is the seam band's departure from a smooth fit of the
-/// surface next to it. Every pixel within `reach` bands of the seam's visible projection
-/// belongs to the side X whose object its camera ray hits, lies at distance d from the seam
-/// and to the stretch of seam (a tile of `chunk` bands) that its nearest seam point lies in.
-/// Per stretch and side, a quadratic in d is fitted by least squares to the pixels at
-/// band <= d < reach band, and extrapolated over the seam band (d < band): the side's
-/// residual r_X is the seam band's mean luminance minus the fit there. A step between the
-/// objects' colours, a gradient, shading that curves across the cut or has a kink at it
-/// (a crest, a groove, a crease the cut follows) is absorbed by the fits; a line at the seam
-/// narrower than the fitted bands (light lost or gained at the cut) is not.
+/// surface on both sides of it. Every pixel within the fit's outer edge of the seam's visible
+/// projection belongs to the side whose object its camera ray hits, lies at signed distance
+/// s from the seam (negative on a's side) and to the stretch of seam (a square tile) that its
+/// nearest seam point lies in. The seam band is |s| < h with h the larger of `band` and the
+/// subsurface profile's reach across a cut projected to pixels (`profile_px`: where a point
+/// loses more than a fifth of its scattered light when the probes stop at the cut, so where
+/// a split set darkens both sides); the fitted bands are h <= |s| < h + max((reach - 1) band,
+/// fit_scale h). Per stretch one fit of both sides by least squares: an intercept per side
+/// (a step between the objects' colours) with one slope and one curvature in s shared across
+/// the cut, interpolated over the seam band; r_k is the seam band's mean luminance minus the
+/// fit there. Shading that curves across the cut, a gradient or a colour step is absorbed by
+/// the fit; a dip (or a bright line) centred on the seam is not: two sides darkening toward
+/// the cut are a V that no one smooth curve across it follows, and the fitted bands lie
+/// beyond most of it.
 /// The frame is rendered twice with independent seeds (half the samples each); their mean
 /// is the image, and (Y1 - Y2)^2 / 4 is an unbiased estimate of the variance of each pixel's
 /// mean luminance whatever the sampler's stratification (a per-sample variance s^2 / n would
 /// overstate it for stratified samples). Pixels are independent estimates (filter importance
-/// sampling) and r_X is linear in them, so its noise variance is the sum of its squared
-/// weights times these. To it is added the fit's lack of fit: the excess of the scatter of
-/// the fitted bands' mean residuals (half-band bins) over their noise, a surface that does
-/// not follow a quadratic beside the cut (an ear's fold) being as uncertain at the seam.
-/// The two sides are combined by inverse variance: C = w_a r_a + w_b r_b, and
-/// z = C / sqrt(var C).
+/// sampling) and r_k is linear in them, so its noise variance is the sum of its squared
+/// weights times these. To it is added the stretch's lack of fit: the excess of the scatter
+/// of its fitted bands' mean residuals (half-band bins of s) over their noise, a surface that
+/// does not follow the fit beside the cut (an ear's fold) being as uncertain at the seam.
+/// The stretches are combined by inverse variance: C = sum w_k r_k / sum w_k, w_k = 1 / var
+/// r_k, and z = C / sqrt(1 / sum w_k).
 
 #include <cstdint>
 #include <string>
@@ -70,10 +75,25 @@ double scene_diagonal(const std::vector<SeamMesh>& meshes);
 /// by their interpolated motion, deforming meshes between their time steps).
 std::vector<SeamMesh> seam_meshes(const RenderScene& scene, float time = 0.5f);
 
+struct Material;
+
+/// How far from a straight cut a material's subsurface profile reaches across it: the
+/// distance x (scene units) beyond which less than `fraction` of the luminance-weighted
+/// profile lies on the other side of a line at x (what a point at x loses when the probes
+/// stop at the cut); 0 for a surface material.
+double profile_cut_reach(const Material& material, double fraction = 0.2);
+
+/// The larger of two such reaches projected to pixels at the seam (the median over the
+/// seam's edges in the frame, across the view ray, without foreshortening); 0 when none.
+float seam_profile_pixels(const RenderScene& scene, const Seam& seam, double reach_a, double reach_b, int width,
+                          int height);
+
 struct SeamContrastOptions {
-  float band = 2.0f;   ///< seam band half-width in pixels; the fitted bands lie at 1..`reach` band
-  float reach = 6.0f;  ///< outer edge of the fitted bands, in bands (at least 3)
-  float chunk = 8.0f;  ///< length of the stretches of seam fitted on their own, in bands
+  float band = 2.0f;        ///< least seam band half-width in pixels
+  float profile_px = 0;     ///< the subsurface profile's reach at the seam in pixels (seam_profile_pixels)
+  float reach = 4.0f;       ///< the fitted bands span at least (reach - 1) bands beyond the seam band
+  float fit_scale = 1.5f;   ///< ... and at least fit_scale times the seam band's half-width
+  float chunk = 8.0f;       ///< least length of the stretches of seam fitted on their own, in bands
 };
 
 /// How a seam shows in one frame.
@@ -87,10 +107,12 @@ struct SeamContrast {
   double reference = 0;     ///< the fits' mean luminance over the seam band (the surface without the seam)
   double relative = 0;      ///< C / reference
   double z = 0;             ///< C / std_error (0 when not measurable)
-  double misfit[2] = {};    ///< per side: RMS lack of fit of the quadratics beyond noise (luminance)
+  double misfit = 0;        ///< RMS lack of fit of the joint fit beyond noise (luminance)
+  float band_px = 0;        ///< the seam band's half-width used (pixels)
+  float outer_px = 0;       ///< the fitted bands' outer edge (pixels)
   bool measurable = false;  ///< every band has at least kMinPixels pixels
   static constexpr int kMinPixels = 8;
-  static constexpr int kMinFitPixels = 12;  ///< per side of a stretch, for its 3 coefficients
+  static constexpr int kMinFitPixels = 12;  ///< per side of a stretch, for the fit's coefficients
 };
 
 /// Which object each pixel's centre sees (a pinhole ray at mid-shutter), -1 for none.

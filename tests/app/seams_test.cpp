@@ -482,6 +482,7 @@ TEST(SeamContrast, StandardErrorMatchesTheScatter) {
   EXPECT_LT(std::abs(mean), 0.6) << mean;  // 3.8 standard errors of the mean of 40
   EXPECT_GT(sd, 0.7) << sd;
   EXPECT_LT(sd, 1.35) << sd;
+  std::cout << "z over " << n << " noise seeds: mean " << mean << " sd " << sd << "\n";
 }
 
 TEST(Seams, BadInputExitsTwo) {
