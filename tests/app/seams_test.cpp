@@ -197,14 +197,18 @@ std::string skin(const std::string& set, const std::string& albedo) {
          R"(, "radius": [0.25, 0.12, 0.06], "ior": 1.4, "sss_set": ")" + set + R"("})";
 }
 
-std::string shot_text(const std::string& materials, const std::string& objects, const std::string& eye) {
+const char* const kLights = R"([
+    {"type": "sphere", "center": [2.5, 3, 4], "radius": 0.6, "intensity": 10},
+    {"type": "environment", "intensity": 0.35}])";
+
+std::string shot_text(const std::string& materials, const std::string& objects, const std::string& eye,
+                      const std::string& lights = kLights) {
   return R"({"version": 1,
   "render": {"resolution": [96, 96], "spp": 24, "seed": 3, "output": "out/f.####.exr"},
   "camera": {"fov": 34, "look_at": {"eye": )" +
          eye + R"(, "target": [0, 0, 0], "up": [0, 1, 0]}},
-  "lights": [
-    {"type": "sphere", "center": [2.5, 3, 4], "radius": 0.6, "intensity": 10},
-    {"type": "environment", "intensity": 0.35}],
+  "lights": )" +
+         lights + R"(,
   "materials": {)" +
          materials + R"(},
   "objects": [)" +
@@ -338,6 +342,73 @@ TEST(Seams, CubeOfSixFacesBothWays) {
     }
   EXPECT_EQ(visible, 3) << split.out;
   std::cout << "cube, one set:\n" << joined.out << "cube, six sets:\n" << split.out;
+}
+
+/// A cylinder of radius 0.6 along x (length 2.4, open), cut into two meshes along its top
+/// line (the crest, lit from above and seen from above) and its bottom line: the front half
+/// (the angle from the top 0 .. pi toward +z) and the back half (pi .. 2 pi).
+void write_cylinder_halves(const fs::path& dir, int nx, int nt) {
+  const double r = 0.6, len = 2.4;
+  for (int half = 0; half < 2; ++half) {
+    Obj m;
+    for (int j = 0; j <= nt; ++j)
+      for (int i = 0; i <= nx; ++i) {
+        // why: the same angles on both halves where they meet (0 and pi, 2 pi = 0).
+        const double t = kPi * (half + double(j) / nt);
+        const double x = -len / 2 + len * i / nx;
+        m.v.push_back({x, r * std::cos(t), r * std::sin(t)});
+        m.vn.push_back({0, std::cos(t), std::sin(t)});
+        m.vt.push_back({double(i) / nx, double(j) / nt});
+      }
+    for (int j = 0; j < nt; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int a = j * (nx + 1) + i + 1, b = a + 1, c = a + nx + 2, d = a + nx + 1;
+        // why: outward winding (x cross the direction of increasing angle is outward).
+        m.f.push_back({a, a, a, d, d, d, c, c, c});
+        m.f.push_back({a, a, a, c, c, c, b, b, b});
+      }
+    m.write(dir / (half ? "back.obj" : "front.obj"));
+  }
+}
+
+fs::path write_cylinder_shot(const fs::path& dir, bool one_set) {
+  write_cylinder_halves(dir, 24, 48);
+  const std::string materials = "\"front\": " + skin(one_set ? "skin" : "front", "[0.8, 0.6, 0.5]") +
+                                ", \"back\": " + skin(one_set ? "skin" : "back", "[0.8, 0.6, 0.5]");
+  const std::string objects = R"({"name": "front", "mesh": "front.obj", "material": "front"},
+                    {"name": "back", "mesh": "back.obj", "material": "back"})";
+  const fs::path shot = dir / "shot.json";
+  // why: the key light above the crest (in the plane through the axis and the crest, out of
+  // frame), so that the cut runs along the brightest line
+  // and the shading falls off on both sides of it (a dim environment fills the silhouettes).
+  std::ofstream(shot) << shot_text(materials, objects, "[0.4, 3.6, 0.6]", R"([
+    {"type": "sphere", "center": [2.4, 2.6, 0], "radius": 0.5, "intensity": 24},
+    {"type": "environment", "intensity": 0.15}])");
+  return shot;
+}
+
+TEST(Seams, CurvedCrestCutIsSeamlessInOneSetAndShowsInTwo) {
+  // The lit crest of a cylinder, its brightest line, is the cut: the shading curves strongly
+  // across it (the synthetic crest of SeamContrast.ShadingThatCurvesAcrossTheCutIsNoSeam,
+  // rendered). One set: the fit absorbs the curvature; two sets: the dip at the cut shows.
+  Scratch s("cylinder");
+  // why 64 spp: enough that the curvature would be significant for a fit without it.
+  CliResult joined = run("seams " + write_cylinder_shot(s.dir, true).string() + " --spp 64 --quiet", s.dir);
+  EXPECT_EQ(joined.code, 0) << joined.out << joined.err;
+  std::vector<Row> rj = rows_of(joined.out);
+  ASSERT_EQ(rj.size(), 1u) << joined.out;  // the top and bottom lines: one pair of objects
+  ASSERT_TRUE(rj[0].measured) << joined.out;
+  EXPECT_LT(std::abs(rj[0].z), 4) << joined.out;
+  EXPECT_EQ(rj[0].verdict, "seamless");
+
+  CliResult split = run("seams " + write_cylinder_shot(s.dir, false).string() + " --spp 64 --quiet", s.dir);
+  EXPECT_EQ(split.code, 3) << split.out << split.err;
+  std::vector<Row> rs = rows_of(split.out);
+  ASSERT_EQ(rs.size(), 1u) << split.out;
+  EXPECT_GT(std::abs(rs[0].z), 6) << split.out;
+  EXPECT_LT(rs[0].contrast, 0) << split.out;
+  EXPECT_EQ(rs[0].verdict, "VISIBLE");
+  std::cout << "cylinder crest, one set:\n" << joined.out << "cylinder crest, two sets:\n" << split.out;
 }
 
 TEST(Seams, FinderMatchesSharedBoundariesOnly) {
