@@ -242,13 +242,16 @@ ParseResult parse_cli(const std::vector<std::string>& args) {
   std::string seams_frame, seams_spp, seams_res, seams_threads;
   auto* seams = app.add_subcommand("seams", "Find the seams between objects, render a frame and report which show.");
   seams->footer(
-      "Each seam's contrast: per side and per stretch of seam, a quadratic in the distance to the seam is fitted\n"
-      "to the pixels 1 to 6 bands off it and extrapolated over the seam band (within --band px); the contrast is\n"
-      "the seam band's mean luminance minus that fit, relative to the fit, so that shading that curves across a\n"
-      "cut, a kink or a colour step is no seam and a line at the cut is. Its standard error comes from the\n"
-      "per-pixel variance of two independent half-sample renders plus the fit's own lack of fit; the two sides\n"
-      "are combined by inverse variance. Visible: |z| >= --z and |contrast| >= --min-contrast. Exit 0: none\n"
-      "visible, 3: some, 2: bad input, 1: render failed. See docs/scene-format.md#checking-seams-between-meshes.");
+      "Each seam's contrast: the seam band is the pixels within h of the seam, h the larger of --band and the\n"
+      "subsurface profile's reach across a cut in pixels (where a split set darkens both sides). Per stretch of\n"
+      "seam, one fit of both sides (an intercept per object, a slope and a curvature in the signed distance to\n"
+      "the seam shared across the cut) to the pixels h to h + max(3 bands, 1.5 h) off it is interpolated over\n"
+      "the seam band; the contrast is the seam band's mean luminance minus that fit, relative to the fit, so that\n"
+      "shading that curves across a cut or a colour step is no seam and a dip or a line at the cut is. Its\n"
+      "standard error comes from the per-pixel variance of two independent half-sample renders plus the fit's own\n"
+      "lack of fit; the stretches are combined by inverse variance. Visible: |z| >= --z and |contrast| >=\n"
+      "--min-contrast. Exit 0: none visible, 3: some, 2: bad input, 1: render failed. See\n"
+      "docs/scene-format.md#checking-seams-between-meshes.");
   seams->add_option("shot", seams_cmd.shot, "Shot file (JSON, docs/scene-format.md)")->required();
   auto* o_sframe = seams->add_option("--frame", seams_frame, "Frame to render (default: the shot's first)");
   auto* o_sspp = seams->add_option("--spp", seams_spp, "Samples per pixel");
@@ -258,7 +261,7 @@ ParseResult parse_cli(const std::vector<std::string>& args) {
   seams->add_option("--min-contrast", seams_cmd.min_contrast,
                     "Contrast (seam band vs the fit, relative) from which a seam is visible (default 0.01)")
       ->check(CLI::NonNegativeNumber);
-  seams->add_option("--band", seams_cmd.band, "Seam band half-width in pixels; the fit uses 1..6 bands off the seam (default 2)")->check(CLI::Range(0.5, 64.0));
+  seams->add_option("--band", seams_cmd.band, "Least seam band half-width in pixels (the profile's reach across the cut widens it; default 2)")->check(CLI::Range(0.5, 64.0));
   seams->add_option("--tolerance", seams_cmd.tolerance,
                     "Boundary matching tolerance relative to the scene size (default 1e-4)")
       ->check(CLI::Range(1e-9, 0.1));
