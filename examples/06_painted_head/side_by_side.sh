@@ -14,12 +14,9 @@ set -e
 "$dermis" render "$here/shot.json" "$@"
 "$dermis" render "$here/shot_split.json" "$@"
 set +e
-# why: at the default --min-contrast (1 %) the head | lips cut of the joined shot is flagged
-# at +3 % although a render of the same surface as one welded mesh is the same there (see the
-# README): the shape's own shading across that cut. A real seam here is -20 %.
-"$dermis" seams "$here/shot.json" "$@" --min-contrast 0.05 -o "$out/joined.seams.png"
+"$dermis" seams "$here/shot.json" "$@" -o "$out/joined.seams.png"
 echo "dermis seams shot.json: exit $? (0: no seam visible)"
-"$dermis" seams "$here/shot_split.json" "$@" --min-contrast 0.05 -o "$out/split.seams.png"
+"$dermis" seams "$here/shot_split.json" "$@" -o "$out/split.seams.png"
 echo "dermis seams shot_split.json: exit $? (3: a seam is visible)"
 set -e
 oiiotool "$out/joined.0001.png" "$out/split.0001.png" --mosaic 2x1 -o "$out/sets_side_by_side.png"
