@@ -1,8 +1,9 @@
 #pragma once
 /// `dermis seams SHOT.json`: finds the boundaries that different objects of a shot share,
-/// renders one frame, measures each seam's contrast against a smooth (quadratic) fit of the
-/// bands parallel to it on each side (src/tools/seams.h) and reports which seams show. The acceptance test of an asset made
-/// of several meshes whose subsurface light must blur across the cuts.
+/// renders one frame, measures each seam's contrast against one smooth fit of the bands on
+/// both sides of it, beyond the subsurface profile's reach across the cut (src/tools/seams.h),
+/// and reports which seams show. The acceptance test of an asset made of several meshes
+/// whose subsurface light must blur across the cuts.
 
 #include "src/app/cli.h"
 
