@@ -11,19 +11,31 @@
 /// boundaries are diced differently still match where the boundary is straight between
 /// vertices.
 ///
-/// Its contrast in a rendered frame compares bands of pixels along the seam's visible
-/// projection. For each side X (the pixels whose camera ray hits object X) let S0_X be
-/// the mean luminance of X's pixels within `band` pixels of the seam and S1_X the mean
-/// of X's pixels between 2 band and 4 band: contrast C = ((S0_a - S1_a) + (S0_b - S1_b)) / 2,
-/// the excess of the seam band over the bands parallel to it. A smooth image (constant or
-/// linear across the seam, or a step between the two objects' colours) gives C = 0 up to
-/// its curvature; a seam that darkens or brightens the surface near the cut does not.
+/// Its contrast in a rendered frame is the seam band's departure from a smooth fit of the
+/// surface on both sides of it. Every pixel within the fit's outer edge of the seam's visible
+/// projection belongs to the side whose object its camera ray hits, lies at signed distance
+/// s from the seam (negative on a's side) and to the stretch of seam (a square tile) that its
+/// nearest seam point lies in. The seam band is |s| < h with h the larger of `band` and the
+/// subsurface profile's reach across a cut projected to pixels (`profile_px`: where a point
+/// loses more than a fifth of its scattered light when the probes stop at the cut, so where
+/// a split set darkens both sides); the fitted bands are h <= |s| < h + max((reach - 1) band,
+/// fit_scale h). Per stretch one fit of both sides by least squares: an intercept per side
+/// (a step between the objects' colours) with one slope and one curvature in s shared across
+/// the cut, interpolated over the seam band; r_k is the seam band's mean luminance minus the
+/// fit there. Shading that curves across the cut, a gradient or a colour step is absorbed by
+/// the fit; a dip (or a bright line) centred on the seam is not: two sides darkening toward
+/// the cut are a V that no one smooth curve across it follows, and the fitted bands lie
+/// beyond most of it.
 /// The frame is rendered twice with independent seeds (half the samples each); their mean
 /// is the image, and (Y1 - Y2)^2 / 4 is an unbiased estimate of the variance of each pixel's
 /// mean luminance whatever the sampler's stratification (a per-sample variance s^2 / n would
 /// overstate it for stratified samples). Pixels are independent estimates (filter importance
-/// sampling), so var C is the sum of these over the band sizes squared, and
-/// z = C / sqrt(var C).
+/// sampling) and r_k is linear in them, so its noise variance is the sum of its squared
+/// weights times these. To it is added the stretch's lack of fit: the excess of the scatter
+/// of its fitted bands' mean residuals (half-band bins of s) over their noise, a surface that
+/// does not follow the fit beside the cut (an ear's fold) being as uncertain at the seam.
+/// The stretches are combined by inverse variance: C = sum w_k r_k / sum w_k, w_k = 1 / var
+/// r_k, and z = C / sqrt(1 / sum w_k).
 
 #include <cstdint>
 #include <string>
@@ -63,22 +75,44 @@ double scene_diagonal(const std::vector<SeamMesh>& meshes);
 /// by their interpolated motion, deforming meshes between their time steps).
 std::vector<SeamMesh> seam_meshes(const RenderScene& scene, float time = 0.5f);
 
+struct Material;
+
+/// How far from a straight cut a material's subsurface profile reaches across it: the
+/// distance x (scene units) beyond which less than `fraction` of the luminance-weighted
+/// profile lies on the other side of a line at x (what a point at x loses when the probes
+/// stop at the cut); 0 for a surface material.
+double profile_cut_reach(const Material& material, double fraction = 0.2);
+
+/// The larger of two such reaches projected to pixels at the seam (the median over the
+/// seam's edges in the frame, across the view ray, without foreshortening); 0 when none.
+float seam_profile_pixels(const RenderScene& scene, const Seam& seam, double reach_a, double reach_b, int width,
+                          int height);
+
 struct SeamContrastOptions {
-  float band = 2.0f;  ///< seam band half-width in pixels; the reference bands lie at 2..4 band
+  float band = 2.0f;        ///< least seam band half-width in pixels
+  float profile_px = 0;     ///< the subsurface profile's reach at the seam in pixels (seam_profile_pixels)
+  float reach = 4.0f;       ///< the fitted bands span at least (reach - 1) bands beyond the seam band
+  float fit_scale = 1.5f;   ///< ... and at least fit_scale times the seam band's half-width
+  float chunk = 8.0f;       ///< least length of the stretches of seam fitted on their own, in bands
 };
 
 /// How a seam shows in one frame.
 struct SeamContrast {
   int visible_points = 0;   ///< seam sample points (every half pixel or less) in the frame and unoccluded
   double visible_px = 0;    ///< their projected length in pixels
-  int pixels[2][2] = {};    ///< [side a/b][seam band / reference band] pixel counts
+  int pixels[2][2] = {};    ///< [side a/b][seam band / fitted bands] pixel counts (counted stretches)
+  int chunks = 0;           ///< stretches of seam with both sides fitted
   double contrast = 0;      ///< C (luminance, scene-linear)
   double std_error = 0;     ///< sqrt(var C)
-  double reference = 0;     ///< mean luminance of the two reference bands
+  double reference = 0;     ///< the fits' mean luminance over the seam band (the surface without the seam)
   double relative = 0;      ///< C / reference
   double z = 0;             ///< C / std_error (0 when not measurable)
+  double misfit = 0;        ///< RMS lack of fit of the joint fit beyond noise (luminance)
+  float band_px = 0;        ///< the seam band's half-width used (pixels)
+  float outer_px = 0;       ///< the fitted bands' outer edge (pixels)
   bool measurable = false;  ///< every band has at least kMinPixels pixels
   static constexpr int kMinPixels = 8;
+  static constexpr int kMinFitPixels = 12;  ///< per side of a stretch, for the fit's coefficients
 };
 
 /// Which object each pixel's centre sees (a pinhole ray at mid-shutter), -1 for none.

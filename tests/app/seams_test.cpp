@@ -7,11 +7,13 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <sstream>
 
 #include "src/tools/seams.h"
@@ -195,14 +197,18 @@ std::string skin(const std::string& set, const std::string& albedo) {
          R"(, "radius": [0.25, 0.12, 0.06], "ior": 1.4, "sss_set": ")" + set + R"("})";
 }
 
-std::string shot_text(const std::string& materials, const std::string& objects, const std::string& eye) {
+const char* const kLights = R"([
+    {"type": "sphere", "center": [2.5, 3, 4], "radius": 0.6, "intensity": 10},
+    {"type": "environment", "intensity": 0.35}])";
+
+std::string shot_text(const std::string& materials, const std::string& objects, const std::string& eye,
+                      const std::string& lights = kLights) {
   return R"({"version": 1,
   "render": {"resolution": [96, 96], "spp": 24, "seed": 3, "output": "out/f.####.exr"},
   "camera": {"fov": 34, "look_at": {"eye": )" +
          eye + R"(, "target": [0, 0, 0], "up": [0, 1, 0]}},
-  "lights": [
-    {"type": "sphere", "center": [2.5, 3, 4], "radius": 0.6, "intensity": 10},
-    {"type": "environment", "intensity": 0.35}],
+  "lights": )" +
+         lights + R"(,
   "materials": {)" +
          materials + R"(},
   "objects": [)" +
@@ -338,6 +344,73 @@ TEST(Seams, CubeOfSixFacesBothWays) {
   std::cout << "cube, one set:\n" << joined.out << "cube, six sets:\n" << split.out;
 }
 
+/// A cylinder of radius 0.6 along x (length 2.4, open), cut into two meshes along its top
+/// line (the crest, lit from above and seen from above) and its bottom line: the front half
+/// (the angle from the top 0 .. pi toward +z) and the back half (pi .. 2 pi).
+void write_cylinder_halves(const fs::path& dir, int nx, int nt) {
+  const double r = 0.6, len = 2.4;
+  for (int half = 0; half < 2; ++half) {
+    Obj m;
+    for (int j = 0; j <= nt; ++j)
+      for (int i = 0; i <= nx; ++i) {
+        // why: the same angles on both halves where they meet (0 and pi, 2 pi = 0).
+        const double t = kPi * (half + double(j) / nt);
+        const double x = -len / 2 + len * i / nx;
+        m.v.push_back({x, r * std::cos(t), r * std::sin(t)});
+        m.vn.push_back({0, std::cos(t), std::sin(t)});
+        m.vt.push_back({double(i) / nx, double(j) / nt});
+      }
+    for (int j = 0; j < nt; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int a = j * (nx + 1) + i + 1, b = a + 1, c = a + nx + 2, d = a + nx + 1;
+        // why: outward winding (x cross the direction of increasing angle is outward).
+        m.f.push_back({a, a, a, d, d, d, c, c, c});
+        m.f.push_back({a, a, a, c, c, c, b, b, b});
+      }
+    m.write(dir / (half ? "back.obj" : "front.obj"));
+  }
+}
+
+fs::path write_cylinder_shot(const fs::path& dir, bool one_set) {
+  write_cylinder_halves(dir, 24, 48);
+  const std::string materials = "\"front\": " + skin(one_set ? "skin" : "front", "[0.8, 0.6, 0.5]") +
+                                ", \"back\": " + skin(one_set ? "skin" : "back", "[0.8, 0.6, 0.5]");
+  const std::string objects = R"({"name": "front", "mesh": "front.obj", "material": "front"},
+                    {"name": "back", "mesh": "back.obj", "material": "back"})";
+  const fs::path shot = dir / "shot.json";
+  // why: the key light above the crest (in the plane through the axis and the crest, out of
+  // frame), so that the cut runs along the brightest line
+  // and the shading falls off on both sides of it (a dim environment fills the silhouettes).
+  std::ofstream(shot) << shot_text(materials, objects, "[0.4, 3.6, 0.6]", R"([
+    {"type": "sphere", "center": [2.4, 2.6, 0], "radius": 0.5, "intensity": 24},
+    {"type": "environment", "intensity": 0.15}])");
+  return shot;
+}
+
+TEST(Seams, CurvedCrestCutIsSeamlessInOneSetAndShowsInTwo) {
+  // The lit crest of a cylinder, its brightest line, is the cut: the shading curves strongly
+  // across it (the synthetic crest of SeamContrast.ShadingThatCurvesAcrossTheCutIsNoSeam,
+  // rendered). One set: the fit absorbs the curvature; two sets: the dip at the cut shows.
+  Scratch s("cylinder");
+  // why 64 spp: enough that the curvature would be significant for a fit without it.
+  CliResult joined = run("seams " + write_cylinder_shot(s.dir, true).string() + " --spp 64 --quiet", s.dir);
+  EXPECT_EQ(joined.code, 0) << joined.out << joined.err;
+  std::vector<Row> rj = rows_of(joined.out);
+  ASSERT_EQ(rj.size(), 1u) << joined.out;  // the top and bottom lines: one pair of objects
+  ASSERT_TRUE(rj[0].measured) << joined.out;
+  EXPECT_LT(std::abs(rj[0].z), 4) << joined.out;
+  EXPECT_EQ(rj[0].verdict, "seamless");
+
+  CliResult split = run("seams " + write_cylinder_shot(s.dir, false).string() + " --spp 64 --quiet", s.dir);
+  EXPECT_EQ(split.code, 3) << split.out << split.err;
+  std::vector<Row> rs = rows_of(split.out);
+  ASSERT_EQ(rs.size(), 1u) << split.out;
+  EXPECT_GT(std::abs(rs[0].z), 6) << split.out;
+  EXPECT_LT(rs[0].contrast, 0) << split.out;
+  EXPECT_EQ(rs[0].verdict, "VISIBLE");
+  std::cout << "cylinder crest, one set:\n" << joined.out << "cylinder crest, two sets:\n" << split.out;
+}
+
 TEST(Seams, FinderMatchesSharedBoundariesOnly) {
   // Two unit squares side by side (shared edge x = 1), a third touching only at a corner,
   // and a fourth overlapping the second's right edge over half its length.
@@ -368,6 +441,119 @@ TEST(Seams, FinderMatchesSharedBoundariesOnly) {
   meshes[1] = square(1.001, 0, 1, 1);
   EXPECT_EQ(find_seams(meshes, 1e-5).size(), 0u);
   EXPECT_EQ(find_seams(meshes, 2e-3).size(), 2u);  // a looser tolerance finds both again
+}
+
+// --- the contrast statistic on synthetic renders ---------------------------------------
+
+/// Two independent "renders" of a W x W frame with a vertical seam at x = W / 2 between
+/// object 0 (left) and 1 (right): luminance profile(s) (s the signed distance in pixels of
+/// the pixel centre, negative on the left) plus Gaussian noise of `sigma` per render.
+struct SyntheticFrame {
+  int w = 128;
+  Seam seam;
+  std::vector<Vec2> points;
+  std::vector<int> ids;
+  Image first, second;
+  SyntheticFrame(const std::function<double(double)>& profile, double sigma, uint64_t seed = 7) {
+    seam.a = 0;
+    seam.b = 1;
+    first = Image(w, w, {"R", "G", "B"});
+    second = first;
+    ids.assign(size_t(w) * w, 0);
+    for (float y = 0; y < float(w); y += 0.5f) points.push_back({float(w) / 2, y});
+    uint64_t st = seed;
+    auto uniform = [&] {  // splitmix64: the same noise on every platform
+      st += 0x9e3779b97f4a7c15ULL;
+      uint64_t z = st;
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      return (double((z ^ (z >> 31)) >> 11) + 0.5) / 9007199254740992.0;
+    };
+    auto gauss = [&] { return std::sqrt(-2 * std::log(uniform())) * std::cos(2 * kPi * uniform()); };
+    for (int y = 0; y < w; ++y)
+      for (int x = 0; x < w; ++x) {
+        const double s = x + 0.5 - w / 2.0;
+        ids[size_t(y) * w + x] = s < 0 ? 0 : 1;
+        const float l1 = float(profile(s) + sigma * gauss()), l2 = float(profile(s) + sigma * gauss());
+        for (int k = 0; k < 3; ++k) first.pixel(x, y)[k] = l1, second.pixel(x, y)[k] = l2;
+      }
+  }
+  SeamContrast contrast() const { return seam_contrast(seam, points, ids, first, second); }
+  /// The statistic `dermis seams` used before the fit (seam band within 2 px against the
+  /// bands 4..8 px off it, per side): what the cases below are hard for.
+  std::pair<double, double> band_contrast() const {
+    double sum[2][2] = {}, vs[2][2] = {}, n[2][2] = {};
+    for (int y = 0; y < w; ++y)
+      for (int x = 0; x < w; ++x) {
+        const double s = x + 0.5 - w / 2.0, d = std::abs(s);
+        const int side = s < 0 ? 0 : 1, b = d < 2 ? 0 : d >= 4 && d < 8 ? 1 : -1;
+        if (b < 0) continue;
+        const double y1 = first.pixel(x, y)[1], y2 = second.pixel(x, y)[1];
+        sum[side][b] += 0.5 * (y1 + y2);
+        vs[side][b] += 0.25 * (y1 - y2) * (y1 - y2);
+        n[side][b] += 1;
+      }
+    double c = 0, v = 0, ref = 0;
+    for (int sd = 0; sd < 2; ++sd) {
+      c += 0.5 * (sum[sd][0] / n[sd][0] - sum[sd][1] / n[sd][1]);
+      v += 0.25 * (vs[sd][0] / (n[sd][0] * n[sd][0]) + vs[sd][1] / (n[sd][1] * n[sd][1]));
+      ref += 0.5 * sum[sd][1] / n[sd][1];
+    }
+    return {c / ref, c / std::sqrt(v)};
+  }
+};
+
+TEST(SeamContrast, ShadingThatCurvesAcrossTheCutIsNoSeam) {
+  // A surface lit most at the cut (a crest along it, as under the nose and above the chin
+  // of examples/06_painted_head): cos(s / 18 px), plus a 10 % colour step between the
+  // objects and a gradient. The noise (4 % per render, about what 64 spp leave on the
+  // example) makes the curvature very significant for the band statistic.
+  SyntheticFrame f([](double s) { return (s < 0 ? 0.5 : 0.45) * std::cos(s / 18.0) * (1 + 0.004 * s); }, 0.02);
+  const auto [band_rel, band_z] = f.band_contrast();
+  EXPECT_GT(band_rel, 0.01);  // the premise: the band statistic calls this a bright seam
+  EXPECT_GT(band_z, 10);
+  const SeamContrast c = f.contrast();
+  ASSERT_TRUE(c.measurable);
+  EXPECT_LT(std::abs(c.z), 4) << c.relative << " " << c.z;
+  EXPECT_LT(std::abs(c.relative), 0.005) << c.relative;
+  std::cout << "crest: band statistic " << 100 * band_rel << "% z " << band_z << "; fit " << 100 * c.relative
+            << "% z " << c.z << "\n";
+}
+
+TEST(SeamContrast, NarrowDarkLineAtTheCutIsFound) {
+  // The same crest with the light a split set loses at the cut: -20 % at the cut, falling
+  // off over 1.5 px (the blue and green mean free paths of the example in pixels).
+  auto crest = [](double s) { return (s < 0 ? 0.5 : 0.45) * std::cos(s / 18.0) * (1 + 0.004 * s); };
+  SyntheticFrame f([&](double s) { return crest(s) * (1 - 0.2 * std::exp(-std::abs(s) / 1.5)); }, 0.02);
+  const SeamContrast c = f.contrast();
+  ASSERT_TRUE(c.measurable);
+  EXPECT_LT(c.z, -6) << c.relative << " " << c.z;
+  EXPECT_LT(c.relative, -0.05) << c.relative;
+  // A faint line (3 % deep, 1 px) is found as well: the fit does not swallow a line.
+  SyntheticFrame faint([&](double s) { return crest(s) * (1 - 0.03 * std::exp(-std::abs(s) / 1.0)); }, 0.006);
+  const SeamContrast cf = faint.contrast();
+  EXPECT_LT(cf.z, -4) << cf.relative << " " << cf.z;
+  EXPECT_LT(cf.relative, -0.005) << cf.relative;
+  std::cout << "dark line: " << 100 * c.relative << "% z " << c.z << "; faint: " << 100 * cf.relative << "% z "
+            << cf.z << "\n";
+}
+
+TEST(SeamContrast, StandardErrorMatchesTheScatter) {
+  // Pure noise on a curved profile: over independent noise seeds the z-scores have unit
+  // spread and no offset (the error propagation through the fit is right).
+  double sum = 0, sum2 = 0;
+  const int n = 40;
+  for (int k = 0; k < n; ++k) {
+    SyntheticFrame f([](double s) { return 0.4 * std::cos(s / 15.0); }, 0.02, 100 + uint64_t(k));
+    const double z = f.contrast().z;
+    sum += z;
+    sum2 += z * z;
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_LT(std::abs(mean), 0.6) << mean;  // 3.8 standard errors of the mean of 40
+  EXPECT_GT(sd, 0.7) << sd;
+  EXPECT_LT(sd, 1.35) << sd;
+  std::cout << "z over " << n << " noise seeds: mean " << mean << " sd " << sd << "\n";
 }
 
 TEST(Seams, BadInputExitsTwo) {
