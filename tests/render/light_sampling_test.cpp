@@ -30,6 +30,23 @@ test::Chi2Options light_chi2_options(uint64_t seed) {
   return o;
 }
 
+/// Chi-square test of a light's sampled directions from p against its own pdf (evaluated
+/// where the direction meets the light).
+test::Chi2Result chi2_light_directions(const Light& light, Vec3 p, uint64_t seed) {
+  return test::chi2_test_directions(
+      [&](Pcg32& rng) -> std::optional<Vec3> {
+        auto s = light.sample(p, {rng.uniform(), rng.uniform()});
+        if (!s) return std::nullopt;
+        return s->wi;
+      },
+      [&](Vec3 w) {
+        Rgb Le;
+        auto t = light.intersect(Ray{p, w}, Le);
+        return t ? double(light.pdf(p, w, *t)) : 0.0;
+      },
+      light_chi2_options(seed));
+}
+
 LightDesc quad_desc(Vec3 corner, Vec3 eu, Vec3 ev, bool two_sided = false) {
   LightDesc d;
   d.type = LightType::Quad;
@@ -253,18 +270,7 @@ TEST(QuadLightChi2, RectangleDirectionsFollowThePdf) {
   LightDesc d = quad_desc({-1, 0.8f, -0.5f}, {2, 0, 0}, {0, 0, 1.5f});
   Light light(d, nullptr);
   Vec3 p{0.3f, 0, 0.2f};
-  auto r = test::chi2_test_directions(
-      [&](Pcg32& rng) -> std::optional<Vec3> {
-        auto s = light.sample(p, {rng.uniform(), rng.uniform()});
-        if (!s) return std::nullopt;
-        return s->wi;
-      },
-      [&](Vec3 w) {
-        Rgb Le;
-        auto t = light.intersect(Ray{p, w}, Le);
-        return t ? double(light.pdf(p, w, *t)) : 0.0;
-      },
-      light_chi2_options(14));
+  auto r = chi2_light_directions(light, p, 14);
   EXPECT_FALSE(r.reject) << r.message;
 }
 
@@ -383,18 +389,7 @@ TEST(SphereLightChi2, DirectionsFollowThePdf) {
   LightDesc d = sphere_desc({0.3f, 1.5f, -0.4f}, 0.9f);
   Light light(d, nullptr);
   Vec3 p{0, 0, 0};
-  auto r = test::chi2_test_directions(
-      [&](Pcg32& rng) -> std::optional<Vec3> {
-        auto s = light.sample(p, {rng.uniform(), rng.uniform()});
-        if (!s) return std::nullopt;
-        return s->wi;
-      },
-      [&](Vec3 w) {
-        Rgb Le;
-        auto t = light.intersect(Ray{p, w}, Le);
-        return t ? double(light.pdf(p, w, *t)) : 0.0;
-      },
-      light_chi2_options(16));
+  auto r = chi2_light_directions(light, p, 16);
   EXPECT_FALSE(r.reject) << r.message;
 }
 
