@@ -45,6 +45,20 @@ def file_hash(path):
     return h.hexdigest()[:16]
 
 
+def relocatable(obj, work):
+    """obj with the work folder's absolute path replaced by "<work>" in every string, so that
+    cache keys survive a copied or moved --work folder (the assets' contents are hashed
+    separately)."""
+    prefix = os.path.abspath(work)
+    if isinstance(obj, str):
+        return obj.replace(prefix, "<work>")
+    if isinstance(obj, dict):
+        return {k: relocatable(v, work) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [relocatable(v, work) for v in obj]
+    return obj
+
+
 def run_timed(cmd, log_path):
     """Runs cmd; returns (wall seconds, CPU seconds of the process: user + system, all threads)."""
     t0 = time.monotonic()
@@ -220,9 +234,9 @@ def measure_variant(variant, args, R):
         else:
             key = {"renderer": "dermis", "binary": "", "shot": base_shot}
         key.update({"assets": assets, "spp": half, "seed": REF_SEED + h})
-        drefs.append(os.path.join(refdir, "dermis_%s_%s.0001.exr" % (variant, scn.settings_hash(key))))
-        ckey = scn.settings_hash({"renderer": "cycles", "version": R.blender_version, "script": R.script_hash,
-                                  "job": job, "assets": assets, "spp": half, "seed": REF_SEED + h})
+        drefs.append(os.path.join(refdir, "dermis_%s_%s.0001.exr" % (variant, scn.settings_hash(relocatable(key, R.work)))))
+        ckey = scn.settings_hash(relocatable({"renderer": "cycles", "version": R.blender_version, "script": R.script_hash,
+                                              "job": job, "assets": assets, "spp": half, "seed": REF_SEED + h}, R.work))
         crefs.append(os.path.join(refdir, "cycles_%s_%s.exr" % (variant, ckey)))
         if not os.path.exists(drefs[h]):
             print("[%s] Dermis reference, half %d: %d spp (cached as %s) ..." %
@@ -239,8 +253,8 @@ def measure_variant(variant, args, R):
         out, wall, cpu = R.dermis(shot_path, os.path.join(vdir, "dermis_%d.####.exr" % spp), spp, TEST_SEED)
         runs["dermis"].append({"spp": spp, "path": out, "wall": wall, "cpu": cpu})
         print(" %.1f CPU s; Cycles ..." % cpu, end="", flush=True)
-        tkey = scn.settings_hash({"renderer": "cycles", "version": R.blender_version, "script": R.script_hash,
-                                  "job": job, "assets": assets, "spp": spp, "seed": TEST_SEED})
+        tkey = scn.settings_hash(relocatable({"renderer": "cycles", "version": R.blender_version, "script": R.script_hash,
+                                              "job": job, "assets": assets, "spp": spp, "seed": TEST_SEED}, R.work))
         cached = os.path.join(refdir, "cycles_%s_test_%s.exr" % (variant, tkey))
         if args.reuse_cycles and os.path.exists(cached + ".json"):
             t = json.load(open(cached + ".json"))
