@@ -8,6 +8,8 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -72,6 +74,37 @@ void rename_or_throw(const std::string& temp, const std::string& final) {
 
 bool all_digits(const std::string& s) { return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos; }
 
+/// When process `pid` started (field 22 of /proc/<pid>/stat, clock ticks since boot), or -1
+/// when it cannot be read. With the pid it names one process: pids are reused (32768 of
+/// them on a default Linux), start times of one pid are not.
+long long process_start_ticks(long pid) {
+  char path[64];
+  std::snprintf(path, sizeof path, "/proc/%ld/stat", pid);
+  FILE* f = std::fopen(path, "r");
+  if (!f) return -1;
+  char buf[1024];
+  size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+  std::fclose(f);
+  buf[n] = 0;
+  // why from the last ')': the command name (field 2) may hold spaces and parentheses.
+  const char* q = std::strrchr(buf, ')');
+  if (!q) return -1;
+  // Fields 3.. follow; the start time is field 22, i.e. the 20th after the ')'.
+  int field = 2;
+  for (const char* c = q + 1; *c; ++c)
+    if (*c == ' ' && ++field == 22) return std::strtoll(c + 1, nullptr, 10);
+  return -1;
+}
+
+/// This process as temporaries name it: "<pid>@<start ticks>", or "<pid>" without /proc.
+const std::string& own_process_id() {
+  static const std::string id = [] {
+    long long start = process_start_ticks(long(::getpid()));
+    return std::to_string(::getpid()) + (start >= 0 ? "@" + std::to_string(start) : "");
+  }();
+  return id;
+}
+
 // why: stems are capped so that a final name near NAME_MAX (255 bytes) still leaves room
 // for the prefix and suffix of its temporary (1 + 140 + 5 + 32 + 1 + 10 + 1 + 10 + 32).
 std::string temp_prefix(const fs::path& final) {
@@ -103,7 +136,7 @@ AtomicFile::AtomicFile(std::string final_path) : final_(std::move(final_path)) {
   }
   static const std::string host = temp_host_name();
   const std::string name =
-      temp_prefix(p) + host + "-" + std::to_string(::getpid()) + "-" + std::to_string(g_temp_counter++) + temp_ext(p);
+      temp_prefix(p) + host + "-" + own_process_id() + "-" + std::to_string(g_temp_counter++) + temp_ext(p);
   temp_ = (dir / name).string();
   slot_ = claim_slot(temp_);
 }
@@ -190,13 +223,26 @@ std::vector<std::string> stale_temporaries(const std::vector<std::string>& final
       if (d2 == std::string::npos || d2 == 0) continue;
       size_t d1 = id.rfind('-', d2 - 1);
       if (d1 == std::string::npos) continue;
-      const std::string who = id.substr(0, d1), pid = id.substr(d1 + 1, d2 - d1 - 1), n = id.substr(d2 + 1);
-      if (!all_digits(pid) || !all_digits(n)) continue;
+      const std::string who = id.substr(0, d1), proc = id.substr(d1 + 1, d2 - d1 - 1), n = id.substr(d2 + 1);
+      // "<pid>" (written before start times were recorded) or "<pid>@<start ticks>".
+      const size_t at = proc.find('@');
+      const std::string pid = proc.substr(0, at), start = at == std::string::npos ? "" : proc.substr(at + 1);
+      if (!all_digits(pid) || !all_digits(n) || (at != std::string::npos && !all_digits(start))) continue;
       bool is_stale = false;
       if (who == host) {
         const long p = std::stol(pid);
-        // why: kill(pid, 0) fails with ESRCH only when no such process exists (EPERM: alive).
-        is_stale = p != long(::getpid()) && ::kill(pid_t(p), 0) != 0 && errno == ESRCH;
+        if (!start.empty()) {
+          // Stale unless that very process runs: same pid and same start time (a pid reused
+          // by another process, even this one, does not keep a dead writer's file alive).
+          const long long now_start = process_start_ticks(p);
+          if (now_start >= 0)
+            is_stale = now_start != std::stoll(start);
+          else  // why: no /proc entry: gone, unless /proc cannot be read at all (then ask kill)
+            is_stale = ::kill(pid_t(p), 0) != 0 && errno == ESRCH;
+        } else {
+          // why: kill(pid, 0) fails with ESRCH only when no such process exists (EPERM: alive).
+          is_stale = p != long(::getpid()) && ::kill(pid_t(p), 0) != 0 && errno == ESRCH;
+        }
       } else {
         struct stat st;
         if (::stat(it->path().c_str(), &st) == 0) {

@@ -20,10 +20,11 @@ class AtomicFile {
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
-  /// Where to write: ".<name>.tmp-<host>-<pid>-<n><ext>" in the output's directory. It
-  /// keeps the extension and lives on the same file system, so the rename is atomic; the
-  /// host and process make it unique on a farm and tell a crashed run's leftovers from a
-  /// live writer's (stale_temporaries).
+  /// Where to write: ".<name>.tmp-<host>-<pid>@<start>-<n><ext>" in the output's directory
+  /// (<start>: when the process started, in clock ticks since boot). It keeps the extension
+  /// and lives on the same file system, so the rename is atomic; the host and process make
+  /// it unique on a farm and tell a crashed run's leftovers from a live writer's, even once
+  /// its pid is reused (stale_temporaries).
   const std::string& temp_path() const { return temp_; }
   const std::string& final_path() const { return final_; }
   /// Rename the temporary onto the final path; inside an AtomicCommitGroup of this thread
@@ -63,7 +64,8 @@ class AtomicCommitGroup {
 void remove_live_temporaries() noexcept;
 
 /// The temporaries that AtomicFile left for any of `final_paths` (any host, any process)
-/// and that no live writer owns: those of this host whose process is gone, and those of
+/// and that no live writer owns: those of this host whose process is gone (no process with
+/// that pid, or one that started at another time), and those of
 /// other hosts older than `foreign_age_seconds` (a writer elsewhere cannot be asked).
 /// Each directory is listed once.
 std::vector<std::string> stale_temporaries(const std::vector<std::string>& final_paths,

@@ -235,9 +235,15 @@ TEST(Resume, SigkillAtRandomPointsLeavesOnlyCompleteFramesAndResumesBitIdentical
   const std::vector<std::string> args = {"render", demo_shot(),          "--res",   "48x27",   "--spp",
                                          "2",      "--frames",           "1-6",     "--quiet", "--no-contact-sheet",
                                          "-o",     s / "run/f.####.exr", "--resume"};
+  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(run_dermis(tiny(s / "ref/f.####.exr", "--frames 1-6 --quiet --no-contact-sheet", "48x27", 2)).code, 0);
-  std::mt19937 rng(20130721);  // fixed: the same kill points on every run
-  std::uniform_real_distribution<double> delay(0.05, 1.5);
+  // why relative kill points: a fixed delay fell after the whole run on a quiet machine
+  // (nothing killed) and before the first frame on a loaded one; fractions of the time the
+  // same render just took land mid-run on either.
+  const double full = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::mt19937 rng(20130721);  // fixed: the same kill fractions on every run
+  std::uniform_real_distribution<double> fraction(0.1, 0.85);
+  auto delay = [&](std::mt19937& r) { return fraction(r) * full; };
   int kills = 0;
   for (int attempt = 0; attempt < 4; ++attempt) {
     Background run(args, s.path());

@@ -68,7 +68,34 @@ TEST(AtomicFile, TemporaryNamesTheHostAndProcess) {
   TempDir dir;
   AtomicFile f(dir / "f.exr");
   const std::string name = std::filesystem::path(f.temp_path()).filename().string();
-  EXPECT_EQ(name.rfind(".f.tmp-" + temp_host_name() + "-" + std::to_string(::getpid()) + "-", 0), 0u) << name;
+  // ".f.tmp-<host>-<pid>@<start ticks>-<n>.exr"
+  const std::string head = ".f.tmp-" + temp_host_name() + "-" + std::to_string(::getpid()) + "@";
+  ASSERT_EQ(name.rfind(head, 0), 0u) << name;
+  const std::string rest = name.substr(head.size());
+  const size_t dash = rest.find('-');
+  ASSERT_NE(dash, std::string::npos) << name;
+  EXPECT_GT(std::stoll(rest.substr(0, dash)), 0) << name;
+  const std::string tail = rest.substr(dash + 1);  // "<n>.exr"
+  EXPECT_EQ(tail.substr(tail.size() - 4), ".exr") << name;
+  EXPECT_EQ(tail.substr(0, tail.size() - 4).find_first_not_of("0123456789"), std::string::npos) << name;
+}
+
+TEST(StaleTemporaries, AReusedPidDoesNotKeepADeadWritersFileAlive) {
+  // The file of a process with this process's pid but another start time (its pid was
+  // reused by this process) is stale; this process's own file is live.
+  TempDir dir;
+  AtomicFile mine(dir / "f.0001.exr");
+  std::ofstream(mine.temp_path()) << "x";
+  const std::string own = std::filesystem::path(mine.temp_path()).filename().string();
+  const size_t at = own.find('@'), dash = own.find('-', at);
+  ASSERT_NE(at, std::string::npos) << own;
+  const long long start = std::stoll(own.substr(at + 1, dash - at - 1));
+  const std::string reused =
+      ".f.0002.tmp-" + temp_host_name() + "-" + std::to_string(::getpid()) + "@" + std::to_string(start + 1) + "-0.exr";
+  std::ofstream(dir / reused) << "x";
+  std::vector<std::string> stale = stale_temporaries({dir / "f.0001.exr", dir / "f.0002.exr"});
+  ASSERT_EQ(stale.size(), 1u);
+  EXPECT_EQ(std::filesystem::path(stale[0]).filename().string(), reused);
 }
 
 TEST(AtomicCommitGroup, FilesAppearTogetherOrNotAtAll) {
