@@ -100,7 +100,9 @@ long long process_start_ticks(long pid) {
 const std::string& own_process_id() {
   static const std::string id = [] {
     long long start = process_start_ticks(long(::getpid()));
-    return std::to_string(::getpid()) + (start >= 0 ? "@" + std::to_string(start) : "");
+    std::string s = std::to_string(::getpid());
+    if (start >= 0) s.append(1, '@').append(std::to_string(start));
+    return s;
   }();
   return id;
 }
