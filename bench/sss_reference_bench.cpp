@@ -193,15 +193,6 @@ int main(int argc, char** argv) {
               args.res, args.spp, args.ref_spp, args.ref_samples, motion_name(args.motion));
   std::printf("%-13s %-12s %-20s %-20s %-20s %10s %9s\n", "shape", "option", "ratio R +- se", "ratio G +- se",
               "ratio B +- se", "efficiency", "seconds");
-  struct Option {
-    const char* name;
-    ProbeAxes axes;
-    ProbeHits hits;
-  };
-  const Option options[] = {
-      {"mis/all", ProbeAxes::mis, ProbeHits::all},       {"mis/one", ProbeAxes::mis, ProbeHits::one},
-      {"normal/all", ProbeAxes::normal, ProbeHits::all}, {"normal/one", ProbeAxes::normal, ProbeHits::one},
-      {"split/all", ProbeAxes::split, ProbeHits::all},   {"split/one", ProbeAxes::split, ProbeHits::one}};
   for (int si = 0; si < int(SssShape::count); ++si) {
     SssShape shape = SssShape(si);
     if (!args.shape.empty() && args.shape != shape_name(shape)) continue;
@@ -227,7 +218,7 @@ int main(int argc, char** argv) {
       std::printf("%-13s %-12s %-20s %-20s %-20s %10.4f %9.3f\n", shape_name(shape), "ref(area)", cols[0], cols[1],
                   cols[2], ref_cost / (pixel_variance(a) * a.seconds), a.seconds);
     }
-    for (const Option& o : options) {
+    for (const ProbeOptionCase& o : kProbeOptionCases) {
       SssVariant v;
       v.axes = o.axes;
       v.hits = o.hits;

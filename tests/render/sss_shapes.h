@@ -30,6 +30,18 @@ struct SssVariant {
   bool reference_area_only = false;  ///< reference triangles by area alone
 };
 
+/// The probe estimator's options compared with the reference: every axis strategy with all
+/// hits shaded and with one chosen (the render tests and the bench run the same list).
+struct ProbeOptionCase {
+  const char* name;
+  ProbeAxes axes;
+  ProbeHits hits;
+};
+inline constexpr ProbeOptionCase kProbeOptionCases[] = {
+    {"mis/all", ProbeAxes::mis, ProbeHits::all},       {"mis/one", ProbeAxes::mis, ProbeHits::one},
+    {"normal/all", ProbeAxes::normal, ProbeHits::all}, {"normal/one", ProbeAxes::normal, ProbeHits::one},
+    {"split/all", ProbeAxes::split, ProbeHits::all},   {"split/one", ProbeAxes::split, ProbeHits::one}};
+
 struct SssRender {
   int width = 20, height = 20, spp = 16;
   uint64_t seed = 1;

@@ -57,15 +57,6 @@ std::string describe(const MeanVar& d, const MeanVar& ref) {
          "), reference mean = " + std::to_string(ref.mean);
 }
 
-struct ProbeOption {
-  const char* name;
-  ProbeAxes axes;
-  ProbeHits hits;
-};
-constexpr ProbeOption kOptions[] = {
-    {"mis/all", ProbeAxes::mis, ProbeHits::all},       {"mis/one", ProbeAxes::mis, ProbeHits::one},
-    {"normal/all", ProbeAxes::normal, ProbeHits::all}, {"normal/one", ProbeAxes::normal, ProbeHits::one},
-    {"split/all", ProbeAxes::split, ProbeHits::all},   {"split/one", ProbeAxes::split, ProbeHits::one}};
 
 class ReferenceAgreement : public testing::TestWithParam<SssShape> {};
 
@@ -74,7 +65,7 @@ TEST_P(ReferenceAgreement, EveryProbeOptionAgreesWithTheReferenceStillAndMoving)
   for (int mi = 0; mi < int(SssMotion::count); ++mi) {
     const SssMotion motion = SssMotion(mi);
     Image ref = render(shape, motion, reference_variant(), kRefSpp);
-    for (const ProbeOption& o : kOptions) {
+    for (const test::ProbeOptionCase& o : test::kProbeOptionCases) {
       SssVariant v;
       v.axes = o.axes;
       v.hits = o.hits;
