@@ -108,7 +108,8 @@ const std::string& own_process_id() {
 }
 
 // why: stems are capped so that a final name near NAME_MAX (255 bytes) still leaves room
-// for the prefix and suffix of its temporary (1 + 140 + 5 + 32 + 1 + 10 + 1 + 10 + 32).
+// for the prefix and suffix of its temporary (1 + 140 + 5 + 32 + 1 + 10 + 1 + 20 + 1 + 10 +
+// 32: dot, stem, ".tmp-", host, "-", pid, "@", start ticks, "-", counter, extension).
 std::string temp_prefix(const fs::path& final) {
   std::string s = ".";
   s += final.stem().string().substr(0, 140);

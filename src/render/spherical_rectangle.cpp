@@ -70,13 +70,11 @@ Vec3 SphericalRectangle::sample(double u1, double u2) const {
   // The normals of the planes through o and the edges at x0 (n0: the y0 edge's, n2: the
   // y1 edge's, n3: the x0 edge's); the internal angles g2, g3 at the x0 edge give
   // k = 2 pi - g2 - g3 (Ureña et al., section 3), used here through its cosine and sine
-  // only (no acos).
-  // The rectangle's corners are (x0|x1, y0|y1, z0) in its local frame, so the normals of
-  // the planes through o and its edges have closed forms (Urena et al., section 3): n0 =
-  // (0, z0, -y0), n2 = (0, -z0, y1), n3 = (z0, 0, -x0), each over its length.
+  // only (no acos). The corners are (x0|x1, y0|y1, z0) in the local frame, so the normals
+  // have closed forms: n0 = (0, z0, -y0) / l0, n2 = (0, -z0, y1) / l2, n3 = (z0, 0, -x0) / l3.
   double l0 = std::sqrt(z0_ * z0_ + y0_ * y0_), l2 = std::sqrt(z0_ * z0_ + y1_ * y1_);
   double l3 = std::sqrt(z0_ * z0_ + x0_ * x0_);
-  // -n2.n3 = -(y1 x0) / (l2 l3) and -n3.n0 = -(x0 y0) / (l3 l0) with the signs above.
+  // cos g2 = -n2.n3 = x0 y1 / (l2 l3), cos g3 = -n3.n0 = -x0 y0 / (l3 l0).
   double c2 = std::clamp(x0_ * y1_ / (l2 * l3), -1.0, 1.0), c3 = std::clamp(-x0_ * y0_ / (l3 * l0), -1.0, 1.0);
   double s2 = std::sqrt(1 - c2 * c2), s3 = std::sqrt(1 - c3 * c3);
   double cos_k = c2 * c3 - s2 * s3, sin_k = -(s2 * c3 + c2 * s3);

@@ -202,7 +202,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     // Later hits: digitally shifted copies of the same low-discrepancy pairs, each as
     // stratified over the pixel's samples as the first hit's (hashed numbers were not),
     // one copy per (probe, place along it): ProbeHit::stream. One chosen hit: the plain pair.
-    uint32_t k = last - first == 1 && m.subsurface.options.hits == ProbeHits::one ? 0 : h.stream;
+    uint32_t k = m.subsurface.options.hits == ProbeHits::one ? 0 : h.stream;
     Vec2 u_light = k == 0 ? u_light0 : bs.shifted(BounceDim::light, k);
     float u_light_pick = k == 0 ? u_pick.x : bs.shifted(BounceDim::pick, k).x;
     std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());
