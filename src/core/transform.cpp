@@ -23,18 +23,22 @@ Mat4 transpose(const Mat4& a) {
   return r;
 }
 
-bool invert(const Mat4& a, Mat4& out) {
-  // Gauss-Jordan with partial pivoting in double precision.
+bool invert4(const double a[4][4], double out[4][4], double min_pivot, double* det) {
+  // Gauss-Jordan with partial pivoting.
   double m[4][8];
   for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 8; ++j) m[i][j] = j < 4 ? a(i, j) : (j - 4 == i ? 1.0 : 0.0);
+    for (int j = 0; j < 8; ++j) m[i][j] = j < 4 ? a[i][j] : (j - 4 == i ? 1.0 : 0.0);
+  double d_all = 1;
   for (int c = 0; c < 4; ++c) {
     int piv = c;
     for (int r = c + 1; r < 4; ++r)
       if (std::abs(m[r][c]) > std::abs(m[piv][c])) piv = r;
-    if (std::abs(m[piv][c]) < 1e-12) return false;
-    if (piv != c)
+    if (std::abs(m[piv][c]) <= min_pivot) return false;
+    if (piv != c) {
       for (int j = 0; j < 8; ++j) std::swap(m[c][j], m[piv][j]);
+      d_all = -d_all;
+    }
+    d_all *= m[c][c];
     double d = 1.0 / m[c][c];
     for (int j = 0; j < 8; ++j) m[c][j] *= d;
     for (int r = 0; r < 4; ++r) {
@@ -45,7 +49,19 @@ bool invert(const Mat4& a, Mat4& out) {
     }
   }
   for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) out(i, j) = float(m[i][j + 4]);
+    for (int j = 0; j < 4; ++j) out[i][j] = m[i][j + 4];
+  if (det) *det = d_all;
+  return true;
+}
+
+bool invert(const Mat4& a, Mat4& out) {
+  double in[4][4], inv[4][4];
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) in[i][j] = a(i, j);
+  // why 1e-12 inclusive: a pivot below it is singular (the documented rule).
+  if (!invert4(in, inv, std::nextafter(1e-12, 0.0))) return false;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) out(i, j) = float(inv[i][j]);
   return true;
 }
 

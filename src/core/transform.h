@@ -19,6 +19,10 @@ Mat4 operator*(const Mat4& a, const Mat4& b);
 /// Inverse by Gauss-Jordan elimination with partial pivoting in double precision; returns
 /// false for a singular matrix (a pivot below 1e-12).
 bool invert(const Mat4& a, Mat4& out);
+/// The same elimination on a double 4x4 matrix: false when a pivot's magnitude is at most
+/// `min_pivot`; `det`, when given, receives the determinant (for a caller's own
+/// conditioning test).
+bool invert4(const double a[4][4], double out[4][4], double min_pivot = 1e-12, double* det = nullptr);
 Mat4 transpose(const Mat4& a);
 
 struct Transform {

@@ -9,6 +9,7 @@
 #include <set>
 #include <unordered_map>
 
+#include "src/core/transform.h"
 #include "src/render/render_scene.h"
 
 namespace dermis {
@@ -357,41 +358,19 @@ struct StretchFit {
   double u[kTerms] = {};     ///< m^-1 xs: the seam prediction's weights on the fitted pixels
 };
 
-/// Inverts the symmetric positive definite `a` (Gauss-Jordan with partial pivoting); false
-/// when it is singular or badly conditioned (the fitted pixels do not span enough
-/// distances on both sides to pin the fit).
+/// Inverts the symmetric positive definite `a` (invert4, the transforms' Gauss-Jordan
+/// elimination); false when it is singular or badly conditioned (the fitted pixels do not
+/// span enough distances on both sides to pin the fit).
 bool invert(const double a[kTerms][kTerms], double out[kTerms][kTerms]) {
-  double w[kTerms][2 * kTerms] = {};
+  static_assert(kTerms == 4, "invert4 inverts 4x4 matrices");
   double diag = 1;
-  for (int i = 0; i < kTerms; ++i) {
-    for (int j = 0; j < kTerms; ++j) w[i][j] = a[i][j];
-    w[i][kTerms + i] = 1;
-    diag *= a[i][i];
-  }
+  for (int i = 0; i < kTerms; ++i) diag *= a[i][i];
   if (!(diag > 0)) return false;
-  double det = 1;
-  for (int c = 0; c < kTerms; ++c) {
-    int piv = c;
-    for (int r = c + 1; r < kTerms; ++r)
-      if (std::abs(w[r][c]) > std::abs(w[piv][c])) piv = r;
-    if (!(std::abs(w[piv][c]) > 0)) return false;
-    if (piv != c)
-      for (int j = 0; j < 2 * kTerms; ++j) std::swap(w[c][j], w[piv][j]);
-    det *= w[c][c];
-    const double d = w[c][c];
-    for (int j = 0; j < 2 * kTerms; ++j) w[c][j] /= d;
-    for (int r = 0; r < kTerms; ++r) {
-      if (r == c) continue;
-      const double f = w[r][c];
-      for (int j = 0; j < 2 * kTerms; ++j) w[r][j] -= f * w[c][j];
-    }
-  }
+  double det = 0;
+  if (!invert4(a, out, 0.0, &det)) return false;
   // why: relative to the product of the diagonal (Hadamard's bound), so that the test does
   // not depend on the pixel count; 1e-9 is far below any usable spread of distances.
-  if (!(std::abs(det) > 1e-9 * diag)) return false;
-  for (int i = 0; i < kTerms; ++i)
-    for (int j = 0; j < kTerms; ++j) out[i][j] = w[i][kTerms + j];
-  return true;
+  return std::abs(det) > 1e-9 * diag;
 }
 
 }  // namespace
