@@ -508,7 +508,7 @@ void Accel::set_triangles_near(uint32_t set, Vec3 center, float radius, float ti
                                std::vector<SetTriangle>& out) const {
   out.clear();
   if (set >= impl_->probe_scenes.size() || !impl_->probe_scenes[set] || !(radius >= 0)) return;
-  NearQuery nq{&impl_->objects, center, radius, std::clamp(time, 0.0f, 1.0f), &out};
+  NearQuery nq{&impl_->objects, center, radius, std::clamp(time, 0.0f, 1.0f), &out, ~0u, Transform{}};
   RTCPointQuery q;
   q.x = center.x;
   q.y = center.y;
