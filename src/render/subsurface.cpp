@@ -111,10 +111,9 @@ void trace_probe(const ProbeContext& c, const ProbeSegment& seg, uint32_t probe_
     float w = probe_hit_weight(c.xo.p, c.frame, c.profile, seg, sp.p, sp.ng, c.m.subsurface.options);
     if (c.m.subsurface.test.radial_disk_weight) w *= radial_disk_factor(c.xo.p, sp.p, seg);
     if (!(w > 0)) continue;
-    Rgb a_i = entry_albedo(c, mi, sp);
-    Rgb weight = c.m.blended_albedo(c.albedo, a_i) * c.profile.shape(length(c.xo.p - sp.p)) * w;
-    if (weight.is_black() || !weight.is_finite()) continue;
-    out.push_back({sp, &mi, weight, probe_index * ProbeHit::kHitStreams + std::min(along++, ProbeHit::kHitStreams - 1)});
+    const size_t before = out.size();
+    add_entry(c, sp, mi, length(c.xo.p - sp.p), w, probe_index * ProbeHit::kHitStreams + along, out);
+    if (out.size() > before) along = std::min(along + 1, ProbeHit::kHitStreams - 1);
   }
 }
 
@@ -146,6 +145,13 @@ Frame exit_frame(const ProbeHit& h) { return Frame::from_normal_tangent(h.materi
 Rgb entry_albedo(const ProbeContext& c, const Material& mi, const ShadingPoint& sp) {
   if (!(c.m.subsurface.albedo_blur > 0)) return c.albedo;
   return mi.albedo_at(sp.texture());
+}
+
+void add_entry(const ProbeContext& c, const ShadingPoint& sp, const Material& mi, float r, float inv_density,
+               uint32_t stream, std::vector<ProbeHit>& out) {
+  Rgb weight = c.m.blended_albedo(c.albedo, entry_albedo(c, mi, sp)) * c.profile.shape(r) * inv_density;
+  if (weight.is_black() || !weight.is_finite()) return;
+  out.push_back({sp, &mi, weight, stream});
 }
 
 Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, Rgb albedo,

@@ -47,4 +47,11 @@ struct ProbeContext {
 /// blend then ignores it: c.albedo is returned).
 Rgb entry_albedo(const ProbeContext& c, const Material& mi, const ShadingPoint& sp);
 
+/// Appends the entry point `sp` (material `mi`, at distance r from xo) found with
+/// `inv_density`, the factor that turns the integrand into its estimate (1 / pdf and MIS
+/// weight), to `out` with weight A(xo, xi) R(r) inv_density: the one definition of a hit's
+/// weight for both estimators. Nothing is appended when that weight is zero or not finite.
+void add_entry(const ProbeContext& c, const ShadingPoint& sp, const Material& mi, float r, float inv_density,
+               uint32_t stream, std::vector<ProbeHit>& out);
+
 }  // namespace dermis

@@ -137,14 +137,11 @@ void sample_reference_hits(const ProbeContext& c, BounceSampler& bs, std::vector
     const Material& mi = c.s.material(sp.object);
     // why: probe scenes hold only subsurface objects of the set; anything else is a bug.
     if (!mi.is_subsurface()) continue;
-    Rgb a_i = entry_albedo(c, mi, sp);
     // p(xi) = a_j g_j / total x q_j(xi), q_j = (1 - alpha) / a_j + alpha x polar density.
     const Vec3 xi = tris[j].p[0] * (1 - b->x - b->y) + tris[j].p[1] * b->x + tris[j].p[2] * b->y;
     double q = (1 - alpha) / area + (alpha > 0 ? alpha * double(polar_density(tp, xi)) : 0.0);
     double inv_pdf = total / (double(n) * area * weight[j] * q);
-    Rgb w = c.m.blended_albedo(c.albedo, a_i) * c.profile.shape(r) * float(inv_pdf);
-    if (w.is_black() || !w.is_finite()) continue;
-    hits.push_back({sp, &mi, w, uint32_t(hits.size())});  // stream: its place in the list
+    add_entry(c, sp, mi, r, float(inv_pdf), uint32_t(hits.size()), hits);  // stream: its place in the list
   }
 }
 
