@@ -19,11 +19,11 @@
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
-#include <ctime>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include "bench/bench_util.h"
 #include "src/core/sampler.h"
 #include "src/core/version.h"
 #include "src/io/color.h"
@@ -96,9 +96,6 @@ Noise noise_of(const Image& a, const Image& b, double seconds, const std::vector
   return n;
 }
 
-/// CPU seconds of the process (all threads): steadier than wall time on a shared machine.
-double cpu_seconds() { return double(std::clock()) / CLOCKS_PER_SEC; }
-
 std::string g_images;  // --images: where to write the first render of each configuration
 
 /// Two renders of `s` with seeds 11 and 12: their noise and mean CPU seconds; the first
@@ -107,11 +104,11 @@ Noise measure(RenderScene& s, const std::vector<bool>& skip, const std::string& 
   FrameOptions fo;
   fo.threads = g_threads;
   s.settings.seed = 11;
-  double t0 = cpu_seconds();
+  double t0 = bench::process_cpu_seconds();
   Image a = render_frame(s, fo);
   s.settings.seed = 12;
   Image b = render_frame(s, fo);
-  double t2 = cpu_seconds();
+  double t2 = bench::process_cpu_seconds();
   if (!g_images.empty()) write_display_png(g_images + "/" + name + ".png", a, DisplayTransform(ColorDesc{}));
   return noise_of(a, b, (t2 - t0) / 2, skip);
 }

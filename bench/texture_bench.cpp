@@ -18,13 +18,13 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "bench/bench_util.h"
 #include "src/core/version.h"
 #include "src/io/color.h"
 #include "src/io/image_input.h"
@@ -66,13 +66,6 @@ TextureDesc image_desc(const std::string& path) {
   return d;
 }
 
-/// CPU time of the whole process (every render thread), seconds.
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
-
 struct RenderFigures {
   double seconds = 0;
   double cpu_seconds = 0;  ///< CPU time of the render (all threads): steadier than wall time on a shared machine
@@ -91,9 +84,9 @@ RenderFigures render(const Shot& shot, const std::string& config, const std::str
   fo.threads = threads;
   FrameStats st;
   const uint64_t before = ts.lookups();
-  const double cpu0 = process_cpu_seconds();
+  const double cpu0 = bench::process_cpu_seconds();
   render_frame(*scene, fo, &st);
-  const double cpu = process_cpu_seconds() - cpu0;
+  const double cpu = bench::process_cpu_seconds() - cpu0;
   return {st.seconds, cpu, ts.lookups() - before, ts.stats()};
 }
 
