@@ -222,6 +222,7 @@ int main(int argc, char** argv) {
       SssVariant v;
       v.axes = o.axes;
       v.hits = o.hits;
+      v.channels = o.channels;
       Run p = run(shape, v, args, args.spp);
       char cols[3][32];
       for (int c = 0; c < 3; ++c) {
@@ -229,7 +230,8 @@ int main(int argc, char** argv) {
         std::snprintf(cols[c], sizeof cols[c], "%.4f +- %.4f", q.ratio, q.se);
       }
       double eff = ref_cost / (pixel_variance(p) * p.seconds);
-      if (!args.ppm.empty() && o.axes == ProbeAxes::mis && o.hits == ProbeHits::all)
+      if (!args.ppm.empty() && o.axes == ProbeAxes::mis && o.hits == ProbeHits::all &&
+          o.channels == ProbeChannels::mis)
         write_ppm(args.ppm + "/" + shape_name(shape) + "_probe.ppm", p.a);
       std::printf("%-13s %-12s %-20s %-20s %-20s %10.1f %9.3f\n", shape_name(shape), o.name, cols[0], cols[1], cols[2],
                   eff, p.seconds);

@@ -45,18 +45,25 @@ Projected project(Vec3 xo, const Frame& frame, Vec3 xi) {
 
 bool inside_sphere(const Projected& p, float rmax) { return p.d2 <= rmax * rmax * (1 + kSphereSlack); }
 
+// The channel probability of a strategy: uniform over the active channels (`mis`), or 1 for
+// the probe's own channel and 0 for the others (`each`, `only` >= 0).
+float strategy_channel_probability(const RgbProfile& profile, int c, const ProbeOptions& o, int only) {
+  if (o.channels == ProbeChannels::each) return c == only && profile.active(c) ? 1.0f : 0.0f;
+  return channel_probability(profile, c);
+}
+
 // Visits every strategy s = (axis, channel, lobe) with a nonzero selection probability
-// and its term P_s q_s(xi) of the probe pdf.
+// and its term P_s q_s(xi) of the probe pdf (with `each` channels, channel `only`'s).
 template <class F>
 void for_each_strategy(const Frame& frame, const RgbProfile& profile, const Projected& p, Vec3 ni,
-                       const ProbeOptions& o, const F& visit) {
+                       const ProbeOptions& o, int only, const F& visit) {
   for (int a = 0; a < 3; ++a) {
     float pa = axis_probability(a, o);
     if (pa == 0) continue;
     float cos_a = std::abs(dot(frame_axis(frame, a), ni));
     float r = std::sqrt(p.r2[a]);
     for (int c = 0; c < 3; ++c) {
-      float pc = channel_probability(profile, c);
+      float pc = strategy_channel_probability(profile, c, o, only);
       if (pc == 0) continue;
       const ChannelProfile& ch = profile.channels[c];
       for (int k = 0; k < int(ch.lobes.size()); ++k) {
@@ -75,6 +82,12 @@ float channel_probability(const RgbProfile& profile, int c) {
   return 1.0f / float(profile.active_count());
 }
 
+float probe_sphere_radius(const RgbProfile& profile, int channel, const ProbeOptions& o) {
+  if (o.channels == ProbeChannels::each)
+    return channel >= 0 && channel < 3 && profile.active(channel) ? profile.channels[channel].rmax() : 0.0f;
+  return profile.rmax();
+}
+
 float lobe_probability(const RgbProfile& profile, int c, int k, LobeSampling lobes) {
   const ChannelProfile& ch = profile.channels[c];
   if (k < 0 || k >= int(ch.lobes.size())) return 0;
@@ -83,7 +96,7 @@ float lobe_probability(const RgbProfile& profile, int c, int k, LobeSampling lob
 }
 
 std::optional<ProbeSegment> sample_probe(Vec3 xo, const Frame& frame, const RgbProfile& profile, float u1, float u2,
-                                         const ProbeOptions& o) {
+                                         const ProbeOptions& o, int channel) {
   if (profile.active_count() == 0) return std::nullopt;
   double u = std::clamp(double(u1), 0.0, double(kOneMinusEpsilon));
 
@@ -103,22 +116,29 @@ std::optional<ProbeSegment> sample_probe(Vec3 xo, const Frame& frame, const RgbP
       u = rescale(u, 2 * pt, 1 - 2 * pt);
     }
   }
-  return sample_probe_along(xo, frame, profile, axis, float(std::min(u, double(kOneMinusEpsilon))), u2, o);
+  return sample_probe_along(xo, frame, profile, axis, float(std::min(u, double(kOneMinusEpsilon))), u2, o, channel);
 }
 
 std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, const RgbProfile& profile, int axis,
-                                               float u1, float u2, const ProbeOptions& o) {
+                                               float u1, float u2, const ProbeOptions& o, int channel) {
   int active = profile.active_count();
   if (active == 0) return std::nullopt;
   ProbeSegment seg;
   seg.axis = axis;
   double u = std::clamp(double(u1), 0.0, double(kOneMinusEpsilon));
 
-  // Channel: uniform over the active ones, reusing u.
-  int pick = std::min(int(u * active), active - 1);
-  u = rescale(u, double(pick) / active, 1.0 / active);
-  for (int c = 0, seen = 0; c < 3; ++c)
-    if (profile.active(c) && seen++ == pick) seg.channel = c;
+  if (o.channels == ProbeChannels::each) {
+    // The caller's channel (one probe per active channel).
+    if (channel < 0 || channel > 2 || !profile.active(channel)) return std::nullopt;
+    seg.channel = channel;
+  } else {
+    // Channel: uniform over the active ones, reusing u.
+    DERMIS_CHECK(channel < 0);
+    int pick = std::min(int(u * active), active - 1);
+    u = rescale(u, double(pick) / active, 1.0 / active);
+    for (int c = 0, seen = 0; c < 3; ++c)
+      if (profile.active(c) && seen++ == pick) seg.channel = c;
+  }
 
   // Lobe: by weight (mis) or the widest, reusing u again.
   const ChannelProfile& ch = profile.channels[seg.channel];
@@ -141,7 +161,7 @@ std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, cons
   // Radius from what is left of u; phi from u2.
   const Lobe& lobe = ch.lobes[seg.lobe].lobe;
   float r = lobe.sample_radius(float(u));
-  float rmax = profile.rmax();
+  float rmax = probe_sphere_radius(profile, seg.channel, o);
   float h2 = rmax * rmax - r * r;
   if (!(h2 > 0)) return std::nullopt;
   float h = std::sqrt(h2);
@@ -157,13 +177,13 @@ std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, cons
 }
 
 float probe_disk_density(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, int axis,
-                         const ProbeOptions& o) {
+                         const ProbeOptions& o, int channel) {
   Projected p = project(xo, frame, xi);
-  if (!inside_sphere(p, profile.rmax())) return 0;
+  if (!inside_sphere(p, probe_sphere_radius(profile, channel, o))) return 0;
   float r = std::sqrt(p.r2[axis]);
   float sum = 0;
   for (int c = 0; c < 3; ++c) {
-    float pc = channel_probability(profile, c);
+    float pc = strategy_channel_probability(profile, c, o, channel);
     if (pc == 0) continue;
     const ChannelProfile& ch = profile.channels[c];
     float lobes = 0;
@@ -176,20 +196,21 @@ float probe_disk_density(Vec3 xo, const Frame& frame, const RgbProfile& profile,
   return sum;
 }
 
-float probe_pdf(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, Vec3 ni, const ProbeOptions& o) {
+float probe_pdf(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, Vec3 ni, const ProbeOptions& o,
+                int channel) {
   Projected p = project(xo, frame, xi);
-  if (!inside_sphere(p, profile.rmax())) return 0;
+  if (!inside_sphere(p, probe_sphere_radius(profile, channel, o))) return 0;
   float pdf = 0;
-  for_each_strategy(frame, profile, p, ni, o, [&](int, int, int, float term) { pdf += term; });
+  for_each_strategy(frame, profile, p, ni, o, channel, [&](int, int, int, float term) { pdf += term; });
   return pdf;
 }
 
 float probe_hit_weight(Vec3 xo, const Frame& frame, const RgbProfile& profile, const ProbeSegment& s, Vec3 xi, Vec3 ni,
                        const ProbeOptions& o) {
   Projected p = project(xo, frame, xi);
-  if (!inside_sphere(p, profile.rmax())) return 0;
+  if (!inside_sphere(p, probe_sphere_radius(profile, s.channel, o))) return 0;
   double sum = 0, sum2 = 0, own = 0;
-  for_each_strategy(frame, profile, p, ni, o, [&](int a, int c, int k, float term) {
+  for_each_strategy(frame, profile, p, ni, o, s.channel, [&](int a, int c, int k, float term) {
     sum += term;
     sum2 += double(term) * term;
     if (a == s.axis && c == s.channel && k == s.lobe) own = term;
@@ -200,6 +221,16 @@ float probe_hit_weight(Vec3 xo, const Frame& frame, const RgbProfile& profile, c
   else
     w = sum2 > 0 ? own / sum2 : 0;
   // why: a density that underflows would make 1/pdf inf; such a hit cannot carry weight.
+  return std::isfinite(w) ? float(w) : 0.0f;
+}
+
+float probe_all_channels_weight(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, Vec3 ni,
+                                const ProbeOptions& o) {
+  DERMIS_CHECK(o.channels == ProbeChannels::each);
+  double sum = 0;
+  for (int c = 0; c < 3; ++c)
+    if (profile.active(c)) sum += probe_pdf(xo, frame, profile, xi, ni, o, c);
+  double w = sum > 0 ? 1 / sum : 0;
   return std::isfinite(w) ? float(w) : 0.0f;
 }
 

@@ -53,12 +53,23 @@ enum class MisHeuristic { balance, power };
 /// used by the functions here (each hit's weight is the same either way); carried for the
 /// material and the integrator.
 enum class ProbeHits { all, one };
+/// How the colour channels share the probes. `mis` (King et al.): one probe per sample, its
+/// channel chosen uniformly among the active ones, every hit weighted for all channels by
+/// MIS over the channels' profiles, in the one sphere of RgbProfile::rmax(). `each` goes
+/// beyond the seed: one probe per active channel per sample, each channel estimated from its
+/// own probe's hits only (MIS over the axes and that channel's lobes), in that channel's own
+/// sphere (ChannelProfile::rmax()). Where the surface is flat within the radius a channel's
+/// hit weight is then exactly its albedo (times the axis factor), whereas `mis` weighs a hit
+/// by R_c(r) / mean_c' R_c'(r), 0 to 3 times the ideal when the radii differ; the price is
+/// a probe and an exit light sample per channel.
+enum class ProbeChannels { mis, each };
 
 struct ProbeOptions {
   ProbeAxes axes = ProbeAxes::mis;
   LobeSampling lobes = LobeSampling::mis;
   MisHeuristic heuristic = MisHeuristic::balance;
   ProbeHits hits = ProbeHits::all;
+  ProbeChannels channels = ProbeChannels::mis;
   /// `mis` only: probability of the normal axis; the two tangents share the rest equally.
   /// King et al.'s 1/2 (u 1/4, v 1/4, n 1/2) here; in (0, 1). Materials default to
   /// kMaterialNormalProbability instead (SubsurfaceDesc).
@@ -93,6 +104,9 @@ inline float axis_probability(int axis, ProbeAxes axes) {
 /// 0 for the others. Why uniform rather than by albedo: a dark channel still needs its
 /// own radius sampled, and its variance is not smaller for having a low albedo.
 float channel_probability(const RgbProfile& profile, int c);
+/// The radius of the sphere that bounds the probes of `channel`: RgbProfile::rmax() with
+/// `mis` channels (one sphere for all), the channel's own ChannelProfile::rmax() with `each`.
+float probe_sphere_radius(const RgbProfile& profile, int channel, const ProbeOptions& options);
 /// Probability of lobe k given channel c: its weight (mis), or 1 for the widest lobe and
 /// 0 for the others (widest).
 float lobe_probability(const RgbProfile& profile, int c, int k, LobeSampling lobes);
@@ -111,23 +125,28 @@ struct ProbeSegment {
 /// reused, rescaled into [0,1) at each step, for the channel, then the lobe, then the radius; u2 in [0,1) gives phi = 2 pi u2 about the axis,
 /// measured from the next axis in cyclic order (s -> t, n; t -> n, s; n -> s, t).
 /// nullopt when no channel is active or the chord is degenerate (r = Rmax).
+/// With `each` channels the caller names the channel (`channel` >= 0, an active one) and u1
+/// skips the channel step; with `mis` channels `channel` must be -1.
 std::optional<ProbeSegment> sample_probe(Vec3 xo, const Frame& frame, const RgbProfile& profile, float u1, float u2,
-                                         const ProbeOptions& options = {});
+                                         const ProbeOptions& options = {}, int channel = -1);
 /// The same along a given axis (for `split`): u1 goes to the channel, lobe and radius.
 std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, const RgbProfile& profile, int axis,
-                                               float u1, float u2, const ProbeOptions& options = {});
+                                               float u1, float u2, const ProbeOptions& options = {},
+                                               int channel = -1);
 
 /// Disk density of the probes along `axis` at the hit xi: sum_c sum_k p_c p_k pdf_k(r_axis)
 /// per unit area of that axis's disk (1/length^2), excluding p_axis and |axis . ni|;
-/// 0 outside the Rmax sphere.
+/// 0 outside the Rmax sphere. With `each` channels: channel `channel`'s probes alone
+/// (sum_k p_k pdf_k, p_c counted as 1) in that channel's sphere.
 float probe_disk_density(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, int axis,
-                         const ProbeOptions& options = {});
+                         const ProbeOptions& options = {}, int channel = -1);
 
 /// Area density (per unit surface area at xi, 1/length^2) of finding the surface point xi
 /// with normal ni (unit; either orientation) with one probe:
 /// sum_axis p_axis probe_disk_density(axis) |axis . ni|. 0 outside the Rmax sphere.
+/// With `each` channels: that of channel `channel`'s own probe.
 float probe_pdf(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, Vec3 ni,
-                const ProbeOptions& options = {});
+                const ProbeOptions& options = {}, int channel = -1);
 
 /// The factor (length^2) that turns a hit's integrand g(xi) into an unbiased estimate
 /// of the integral of g over the surface inside the sphere when summed over all hits of
@@ -138,9 +157,20 @@ float probe_pdf(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi,
 ///   strategy, so with all hits kept E = sum_s integral of w_s g = integral of g since the
 ///   weights sum to one at every point (Veach's one-sample model, applied per hit).
 /// 0 where the density is 0 (a hit the probe could not have produced, e.g. rounded just
-/// outside the sphere); never inf or NaN.
+/// outside the sphere); never inf or NaN. With `each` channels the strategies are those of
+/// the probe's own channel (generated_by.channel), and the weight applies to that channel
+/// alone.
 float probe_hit_weight(Vec3 xo, const Frame& frame, const RgbProfile& profile, const ProbeSegment& generated_by,
                        Vec3 xi, Vec3 ni, const ProbeOptions& options = {});
+
+/// With `each` channels: the factor that turns a hit's integrand into an estimate of its
+/// integral for EVERY channel when the hits of all the channels' probes of one sample are
+/// summed: the multi-sample balance heuristic over the channels, 1 / sum_c probe_pdf(c) over
+/// the active channels (each traced once per sample). For what one hit chosen among all of
+/// them carries for every channel (the path's continuation), where a channel-only weight
+/// would leave the other two channels to the other probes' hits. 0 where no probe reaches.
+float probe_all_channels_weight(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, Vec3 ni,
+                                const ProbeOptions& options);
 
 /// Streaming weighted reservoir of one candidate driven by ONE random number: candidate i
 /// replaces the selection with probability w_i / (w_1 + ... + w_i), the number being

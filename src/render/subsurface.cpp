@@ -112,28 +112,49 @@ void trace_probe(const ProbeContext& c, const ProbeSegment& seg, uint32_t probe_
     if (c.m.subsurface.test.radial_disk_weight) w *= radial_disk_factor(c.xo.p, sp.p, seg);
     if (!(w > 0)) continue;
     const size_t before = out.size();
-    add_entry(c, sp, mi, length(c.xo.p - sp.p), w, probe_index * ProbeHit::kHitStreams + along, out);
+    const uint32_t stream = probe_index * ProbeHit::kHitStreams + along;
+    if (c.m.subsurface.options.channels == ProbeChannels::each)
+      add_entry(c, sp, mi, length(c.xo.p - sp.p), w, stream, out, seg.channel,
+                probe_all_channels_weight(c.xo.p, c.frame, c.profile, sp.p, sp.ng, c.m.subsurface.options));
+    else
+      add_entry(c, sp, mi, length(c.xo.p - sp.p), w, stream, out);
     if (out.size() > before) along = std::min(along + 1, ProbeHit::kHitStreams - 1);
   }
 }
 
-/// Every hit of this sample's probe(s): one probe, or one along each axis (split).
+/// Every hit of this sample's probe(s): one probe, or one along each axis (split); with
+/// `each` channels, that for every active channel.
 void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHit>& hits, uint64_t& rays) {
   hits.clear();
   const ProbeOptions& o = c.m.subsurface.options;
-  Vec2 u = bs.get(BounceDim::probe);
-  if (o.axes != ProbeAxes::split) {
-    if (auto seg = sample_probe(c.xo.p, c.frame, c.profile, u.x, u.y, o)) trace_probe(c, *seg, 0, hits, rays);
-    return;
-  }
-  // One probe along each axis, the normal first (probe 0: its hits take the plain light
-  // pairs); the tangent axes take digitally shifted copies of the pair (a shift common to the
-  // pixel's samples, so that each stays stratified across them).
-  const int order[3] = {2, 0, 1};
-  for (uint32_t k = 0; k < 3; ++k) {
-    int a = order[k];
-    Vec2 ua = a == 2 ? u : bs.shifted(BounceDim::probe, uint32_t(1 + a));
-    if (auto seg = sample_probe_along(c.xo.p, c.frame, c.profile, a, ua.x, ua.y, o)) trace_probe(c, *seg, k, hits, rays);
+  const bool each = o.channels == ProbeChannels::each;
+  // One pass with the channel chosen by the probe (mis), or one per active channel (each),
+  // the first active channel's with the plain pairs and the others' with digitally shifted
+  // copies (a shift common to the pixel's samples: each channel's probes stay stratified
+  // across them).
+  uint32_t probe_index = 0;
+  for (int ch = each ? 0 : -1; ch < (each ? 3 : 0); ++ch) {
+    if (each && !c.profile.active(ch)) continue;
+    const uint32_t copy = each ? uint32_t(ch) * 4 : 0;  // copies 0-2 of channel 0, 4-6 of 1, 8-10 of 2
+    auto pair = [&](uint32_t k) {
+      return copy + k == 0 ? bs.get(BounceDim::probe) : bs.shifted(BounceDim::probe, copy + k);
+    };
+    if (o.axes != ProbeAxes::split) {
+      Vec2 u = pair(0);
+      if (auto seg = sample_probe(c.xo.p, c.frame, c.profile, u.x, u.y, o, ch))
+        trace_probe(c, *seg, probe_index, hits, rays);
+      ++probe_index;
+      continue;
+    }
+    // One probe along each axis, the normal first (the channel's plain pair; its hits take the
+    // light pairs of the pass's first probe); the tangent axes take shifted copies.
+    const int order[3] = {2, 0, 1};
+    for (uint32_t k = 0; k < 3; ++k, ++probe_index) {
+      int a = order[k];
+      Vec2 ua = pair(a == 2 ? 0 : uint32_t(1 + a));
+      if (auto seg = sample_probe_along(c.xo.p, c.frame, c.profile, a, ua.x, ua.y, o, ch))
+        trace_probe(c, *seg, probe_index, hits, rays);
+    }
   }
 }
 
@@ -148,10 +169,17 @@ Rgb entry_albedo(const ProbeContext& c, const Material& mi, const ShadingPoint& 
 }
 
 void add_entry(const ProbeContext& c, const ShadingPoint& sp, const Material& mi, float r, float inv_density,
-               uint32_t stream, std::vector<ProbeHit>& out) {
-  Rgb weight = c.m.blended_albedo(c.albedo, entry_albedo(c, mi, sp)) * c.profile.shape(r) * inv_density;
-  if (weight.is_black() || !weight.is_finite()) return;
-  out.push_back({sp, &mi, weight, stream});
+               uint32_t stream, std::vector<ProbeHit>& out, int channel, float continuation_inv_density) {
+  Rgb base = c.m.blended_albedo(c.albedo, entry_albedo(c, mi, sp)) * c.profile.shape(r);
+  Rgb weight = base * inv_density;
+  Rgb continuation = weight;
+  if (channel >= 0) {
+    for (int k = 0; k < 3; ++k)
+      if (k != channel) weight[k] = 0;
+    continuation = base * continuation_inv_density;
+  }
+  if (!weight.is_finite() || !continuation.is_finite() || (weight.is_black() && continuation.is_black())) return;
+  out.push_back({sp, &mi, weight, continuation, stream});
 }
 
 Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, Rgb albedo,
@@ -182,19 +210,34 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     sample_probes(c, bs, hits, rays);
   if (hits.empty()) return out;
 
-  // One hit by a weighted reservoir (probability divided out), or all of them.
+  // The hits that take a light sample: all of them, or one by a weighted reservoir with its
+  // probability divided out (with `each` channels one per channel, among that channel's
+  // hits: each hit's weight holds its own channel alone).
+  const bool each = m.subsurface.options.channels == ProbeChannels::each;
+  struct Shaded {
+    size_t i;
+    float scale;
+    uint32_t stream;
+  };
+  static thread_local std::vector<Shaded> shaded;
+  shaded.clear();
   static thread_local std::vector<float> lum;
   lum.resize(hits.size());
-  for (size_t i = 0; i < hits.size(); ++i) lum[i] = std::max(hits[i].weight.max_component(), 0.0f);
-  size_t first = 0, last = hits.size();
-  Rgb one_scale(1);
   Vec2 u_pick = bs.get(BounceDim::pick);
   if (m.subsurface.options.hits == ProbeHits::one) {
-    auto choice = choose_hit(lum, u_pick.y);
-    if (!choice) return out;
-    first = size_t(choice->index);
-    last = first + 1;
-    one_scale = Rgb(1 / choice->probability);
+    for (int ch = each ? 0 : -1; ch < (each ? 3 : 0); ++ch) {
+      for (size_t i = 0; i < hits.size(); ++i)
+        lum[i] = std::max(ch < 0 ? hits[i].weight.max_component() : hits[i].weight[ch], 0.0f);
+      float u = ch <= 0 ? u_pick.y : bs.shifted(BounceDim::pick, uint32_t(ch) * ProbeHit::kHitStreams).y;
+      if (auto choice = choose_hit(lum, u)) {
+        // The plain light pairs for mis; per channel, those of its probe's first hit.
+        uint32_t stream = ch < 0 ? 0 : hits[size_t(choice->index)].stream / ProbeHit::kHitStreams * ProbeHit::kHitStreams;
+        shaded.push_back({size_t(choice->index), 1 / choice->probability, stream});
+      }
+    }
+    if (shaded.empty()) return out;
+  } else {
+    for (size_t i = 0; i < hits.size(); ++i) shaded.push_back({i, 1.0f, hits[i].stream});
   }
   // Next-event estimation at every shaded hit through its exit lobe.
   Vec2 u_light0 = bs.get(BounceDim::light);
@@ -202,32 +245,43 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   // lookup) is not computed twice.
   static thread_local std::vector<Frame> frames;
   frames.clear();
-  for (size_t i = first; i < last; ++i) {
-    const ProbeHit& h = hits[i];
+  for (const Shaded& sh : shaded) {
+    const ProbeHit& h = hits[sh.i];
     frames.push_back(exit_frame(h));
     // Later hits: digitally shifted copies of the same low-discrepancy pairs, each as
     // stratified over the pixel's samples as the first hit's (hashed numbers were not),
     // one copy per (probe, place along it): ProbeHit::stream. One chosen hit: the plain pair.
-    uint32_t k = m.subsurface.options.hits == ProbeHits::one ? 0 : h.stream;
+    const uint32_t k = sh.stream;
     Vec2 u_light = k == 0 ? u_light0 : bs.shifted(BounceDim::light, k);
     float u_light_pick = k == 0 ? u_pick.x : bs.shifted(BounceDim::pick, k).x;
+    if (h.weight.is_black()) continue;
     std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());
     ExitLobe exit{h.material->subsurface.boundary, exit_coat, h.material->coat_exit_normalization(exit_coat)};
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
     Rgb d = sample_direct(s, h.sp, frames.back(), exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
-    out.direct += d * h.weight * one_scale * entry;
+    out.direct += d * h.weight * (sh.scale * entry);
   }
-  // Continue from one shaded hit chosen in proportion to its weight (no path splitting).
-  size_t j = first;
+  // Continue from one hit chosen in proportion to its weight (no path splitting): among all
+  // hits (with `each` channels by their every-channel weight), or the one shaded hit.
+  size_t j = shaded.front().i;
   float pj = 1;
-  if (last - first > 1) {
-    auto choice = choose_hit(std::span<const float>(lum.data() + first, last - first), u_branch.y);
+  float cont_scale = 1;
+  if (each || m.subsurface.options.hits == ProbeHits::all) {
+    for (size_t i = 0; i < hits.size(); ++i)
+      lum[i] = std::max(each ? hits[i].continuation.max_component() : hits[i].weight.max_component(), 0.0f);
+    auto choice = choose_hit(lum, u_branch.y);
     if (!choice) return out;
-    j = first + size_t(choice->index);
+    j = size_t(choice->index);
     pj = choice->probability;
+  } else {
+    cont_scale = shaded.front().scale;
   }
   const ProbeHit& hj = hits[j];
-  const Frame fj = frames[j - first];
+  Frame fj;
+  bool have_frame = false;
+  for (size_t q = 0; q < shaded.size() && !have_frame; ++q)
+    if (shaded[q].i == j) fj = frames[q], have_frame = true;
+  if (!have_frame) fj = exit_frame(hj);
   Vec3 wi = square_to_cosine_hemisphere(bs.get(BounceDim::scatter));
   if (wi.z <= 0) return out;
   out.next = true;
@@ -242,7 +296,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   // f cos / pdf of the cosine-sampled exit lobe is its factor B T n.
   std::optional<DielectricCoat> exit_coat = hj.material->subsurface_coat(hj.sp.texture());
   ExitLobe exit{hj.material->subsurface.boundary, exit_coat, hj.material->coat_exit_normalization(exit_coat)};
-  out.weight = hj.weight * one_scale * (entry * exit.factor(wi.z) / pj);
+  out.weight = hj.continuation * (cont_scale * entry * exit.factor(wi.z) / pj);
   out.pdf = cosine_hemisphere_pdf(wi.z);
   return out;
 }

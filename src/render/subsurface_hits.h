@@ -21,6 +21,11 @@ struct ProbeHit {
   ShadingPoint sp;
   const Material* material;
   Rgb weight;
+  /// The weight of the path's continuation from this hit: `weight` itself, except with
+  /// `each` channels, where `weight` holds the probe's own channel alone (for the hit's light
+  /// sample) and this every channel by the multi-sample weight over the channels' probes
+  /// (probe_all_channels_weight).
+  Rgb continuation;
   /// Which digitally shifted copy of the light pairs its next-event estimate takes (0: the
   /// plain pairs): the probe's index among the sample's probes times kHitStreams plus the
   /// hit's index along that probe, so that "the first hit of the normal probe" takes the
@@ -51,7 +56,9 @@ Rgb entry_albedo(const ProbeContext& c, const Material& mi, const ShadingPoint& 
 /// `inv_density`, the factor that turns the integrand into its estimate (1 / pdf and MIS
 /// weight), to `out` with weight A(xo, xi) R(r) inv_density: the one definition of a hit's
 /// weight for both estimators. Nothing is appended when that weight is zero or not finite.
+/// `channel` >= 0 (the probes of `each` channels): `weight` estimates that channel alone (the
+/// others 0) and `continuation` every channel with `continuation_inv_density` instead.
 void add_entry(const ProbeContext& c, const ShadingPoint& sp, const Material& mi, float r, float inv_density,
-               uint32_t stream, std::vector<ProbeHit>& out);
+               uint32_t stream, std::vector<ProbeHit>& out, int channel = -1, float continuation_inv_density = 0);
 
 }  // namespace dermis

@@ -149,7 +149,7 @@ struct SubsurfaceDesc {
   bool coat = false;         ///< GGX dielectric coat on top
   Param<float> coat_roughness{0.3f};
   BoundaryKind boundary = BoundaryKind::fresnel;
-  /// probe_axes, probe_hits, lobe_sampling, mis, probe_normal_probability
+  /// probe_axes, probe_hits, probe_channels, lobe_sampling, mis, probe_normal_probability
   ProbeOptions options{.normal_probability = ProbeOptions::kMaterialNormalProbability};
   int diffuse_depth = 4;     ///< bounces after which the BSSRDF becomes a diffuse lobe
   float albedo_blur = 0.5f;  ///< albedo = A(xo)^(1-b) A(xi)^b, b in [0, 1]

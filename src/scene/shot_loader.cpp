@@ -47,7 +47,7 @@ const std::vector<std::string> kSubsurfaceKeys = {
     "type",       "albedo",     "radius",        "scale",     "profile",           "ior",
     "coat",       "boundary",   "probe_axes",    "probe_hits", "lobe_sampling",    "mis",
     "diffuse_depth", "sss_set", "albedo_blur",   "bump",      "bump_scale",        "probe_normal_probability",
-    "estimator",  "reference_samples"};
+    "estimator",  "reference_samples", "probe_channels"};
 const std::vector<std::string> kTextureKeys = {"texture", "colorspace", "wrap"};
 const std::vector<std::string> kWrapModes = {"periodic", "clamp", "black", "mirror"};
 const std::vector<std::string> kObjectKeys = {"name",      "mesh",           "material", "transform",
@@ -793,6 +793,8 @@ void ShotParser::parse_subsurface(const Json& j, const std::string& p, MaterialD
          [&](int t) { ss.boundary = t == 0 ? BoundaryKind::fresnel : BoundaryKind::lambert; });
   choice("probe_axes", {"mis", "normal", "split"}, "probe_axes", [&](int t) { ss.options.axes = ProbeAxes(t); });
   choice("probe_hits", {"all", "one"}, "probe_hits", [&](int t) { ss.options.hits = ProbeHits(t); });
+  choice("probe_channels", {"mis", "each"}, "probe_channels",
+         [&](int t) { ss.options.channels = ProbeChannels(t); });
   opt(j, p, "probe_normal_probability", [&](const Json& v, const std::string& k) {
     r_.read_float(v, k, ss.options.normal_probability,
                   Range::open(0, 1).because("the tangent axes need probes where the surface is steep"));

@@ -368,6 +368,141 @@ TEST_P(ProbeEstimators, AreaAndUnbiasedForOtherNormalProbabilities) {
     }
 }
 
+// `each` channels: one probe per active channel, each channel's estimate from its own probe's
+// hits (within its own sphere), and the every-channel weight of the continuation over the
+// hits of all of them.
+struct ChannelEstimates {
+  std::array<MeanVar, 3> area;  // sum over channel c's hits of its weight
+  std::array<MeanVar, 3> own;   // sum over channel c's hits of R_c f weight
+  MeanVar all_area;             // sum over every channel's hits of the every-channel weight
+  std::array<MeanVar, 3> all;   // sum over every channel's hits of R_c f every-channel weight
+  std::array<MeanVar, 3> one;   // one hit of all, chosen by its every-channel weight
+};
+
+ChannelEstimates run_channel_probes(const Scene& s, const RgbProfile& p, const ProbeOptions& o, int64_t n,
+                                    uint64_t seed) {
+  ChannelEstimates e;
+  Pcg32 rng(seed);
+  float R = p.rmax();
+  std::vector<test::SurfaceHit> hits;
+  std::vector<float> weights;
+  std::vector<std::array<double, 3>> contrib;
+  for (int64_t i = 0; i < n; ++i) {
+    std::array<double, 3> area{0, 0, 0}, own{0, 0, 0}, all{0, 0, 0}, one{0, 0, 0};
+    double all_area = 0;
+    weights.clear();
+    contrib.clear();
+    for (int c = 0; c < 3; ++c) {
+      float u1 = rng.uniform(), u2 = rng.uniform();
+      if (!p.active(c)) continue;
+      auto seg = sample_probe(s.xo, s.frame, p, u1, u2, o, c);
+      if (!seg) continue;
+      EXPECT_EQ(seg->channel, c);
+      EXPECT_NEAR(length(seg->start - s.xo), p.channels[c].rmax(), 1e-4f * R);  // the channel's own sphere
+      hits.clear();
+      s.shape->intersect(seg->start, seg->end, hits);
+      for (const test::SurfaceHit& h : hits) {
+        double w = probe_hit_weight(s.xo, s.frame, p, *seg, h.p, h.n, o);
+        double wa = probe_all_channels_weight(s.xo, s.frame, p, h.p, h.n, o);
+        Rgb Rd = p.eval(length(h.p - s.xo));
+        double f = test_function(h.p, s.xo, R);
+        area[c] += w;
+        own[c] += Rd[c] * f * w;
+        all_area += wa;
+        std::array<double, 3> k{Rd.r * f * wa, Rd.g * f * wa, Rd.b * f * wa};
+        for (int q = 0; q < 3; ++q) all[q] += k[q];
+        weights.push_back(float(std::max({k[0], k[1], k[2]})));
+        contrib.push_back(k);
+      }
+    }
+    if (auto pick = choose_hit(weights, rng.uniform()))
+      for (int q = 0; q < 3; ++q) one[q] = contrib[pick->index][q] / pick->probability;
+    for (int c = 0; c < 3; ++c) {
+      e.area[c].add(area[c]);
+      e.own[c].add(own[c]);
+      e.all[c].add(all[c]);
+      e.one[c].add(one[c]);
+    }
+    e.all_area.add(all_area);
+  }
+  return e;
+}
+
+TEST_P(ProbeEstimators, AProbePerChannelIsUnbiasedForItsChannelAndForTheContinuation) {
+  RgbProfile p = test::three_lobe_profile();
+  float R = p.rmax();
+  Scene s = make_scene(GetParam(), R);
+  std::array<MeanVar, 3> ref = reference(s, p, 1000000, 303);
+  uint64_t seed = 3000;
+  // (`split` with `each`, a probe per axis and channel, is checked against the reference
+  // estimator in renders: tests/render/subsurface_reference_test.cpp.)
+  for (MisHeuristic h : {MisHeuristic::balance, MisHeuristic::power}) {
+    ProbeOptions o;
+    o.heuristic = h;
+    o.channels = ProbeChannels::each;
+    std::string what = s.name + (h == MisHeuristic::power ? " power" : " balance") + " each";
+    ChannelEstimates e = run_channel_probes(s, p, o, 300000, seed++);
+    EXPECT_TRUE(agrees(e.all_area, s.shape->area_in_ball(s.xo, R), 0))
+        << what << ": every-channel weights against the area in the widest sphere";
+    for (int c = 0; c < 3; ++c) {
+      if (h == MisHeuristic::balance) {
+        EXPECT_TRUE(agrees(e.area[c], s.shape->area_in_ball(s.xo, p.channels[c].rmax()), 0))
+            << what << ": channel " << c << "'s weights against the area in its own sphere";
+      }
+      EXPECT_TRUE(agrees(e.own[c], ref[c].mean, ref[c].std_error())) << what << " own channel " << c;
+      EXPECT_TRUE(agrees(e.all[c], ref[c].mean, ref[c].std_error())) << what << " every-channel " << c;
+      EXPECT_TRUE(agrees(e.one[c], ref[c].mean, ref[c].std_error())) << what << " one of all, channel " << c;
+    }
+  }
+}
+
+TEST(ProbeVariance, AProbePerChannelRemovesTheChannelWeightsOnAPlane) {
+  // On a plane a channel's own probe weighs each hit by exactly R_c / pdf_c = 1 (times the
+  // axis factor 1 / p_n of the normal probes): with the normal axis alone the estimate of a
+  // channel's plane integral has no variance left, where the colour MIS of `mis` weighs a hit
+  // by R_c(r) / mean_c' R_c'(r).
+  RgbProfile p = test::three_lobe_profile();
+  Scene s = make_scene("plane", p.rmax());
+  ProbeOptions mis;
+  mis.axes = ProbeAxes::normal;
+  ProbeOptions each = mis;
+  each.channels = ProbeChannels::each;
+  Pcg32 rng(77);
+  std::vector<test::SurfaceHit> hits;
+  std::array<MeanVar, 3> v_mis, v_each;
+  for (int i = 0; i < 200000; ++i) {
+    float u1 = rng.uniform(), u2 = rng.uniform();
+    std::array<double, 3> a{0, 0, 0};
+    if (auto seg = sample_probe(s.xo, s.frame, p, u1, u2, mis)) {
+      hits.clear();
+      s.shape->intersect(seg->start, seg->end, hits);
+      for (const auto& h : hits) {
+        Rgb Rd = p.eval(length(h.p - s.xo)) * probe_hit_weight(s.xo, s.frame, p, *seg, h.p, h.n, mis);
+        for (int c = 0; c < 3; ++c) a[c] += Rd[c] / p.albedo[c];
+      }
+    }
+    for (int c = 0; c < 3; ++c) {
+      v_mis[c].add(a[c]);
+      double b = 0;
+      if (auto seg = sample_probe(s.xo, s.frame, p, u1, u2, each, c)) {
+        hits.clear();
+        s.shape->intersect(seg->start, seg->end, hits);
+        for (const auto& h : hits)
+          b += p.eval(length(h.p - s.xo))[c] / p.albedo[c] * probe_hit_weight(s.xo, s.frame, p, *seg, h.p, h.n, each);
+      }
+      v_each[c].add(b);
+    }
+  }
+  for (int c = 0; c < 3; ++c) {
+    // Both estimate the kept fraction of the plane integral (just under 1).
+    EXPECT_NEAR(v_each[c].mean, v_mis[c].mean, 4 * v_mis[c].std_error()) << "channel " << c;
+    EXPECT_LT(v_each[c].variance(), 1e-6) << "channel " << c;
+    EXPECT_GT(v_mis[c].variance(), 0.01) << "channel " << c;
+    std::printf("[ variance ] plane, normal axis, channel %d: mis %.4f, each %.2e\n", c, v_mis[c].variance(),
+                v_each[c].variance());
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Shapes, ProbeEstimators, ::testing::Values("plane", "sphere", "slab", "box_corner"),
                          [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 

@@ -184,6 +184,7 @@ std::unique_ptr<RenderScene> sss_shape_scene(SssShape shape, SssMotion motion, c
   md.subsurface.boundary = BoundaryKind::lambert;
   md.subsurface.options.axes = v.axes;
   md.subsurface.options.hits = v.hits;
+  md.subsurface.options.channels = v.channels;
   int mat = add_material(*s, md);
   SubsurfaceParams& p = s->materials[size_t(mat)].subsurface;
   p.estimator = v.estimator;

@@ -25,22 +25,31 @@ struct SssVariant {
   SubsurfaceEstimator estimator = SubsurfaceEstimator::probe;
   ProbeAxes axes = ProbeAxes::mis;
   ProbeHits hits = ProbeHits::all;
+  ProbeChannels channels = ProbeChannels::mis;
   int reference_samples = 32;
   bool radial_disk_weight = false;   ///< the negative control (Cycles' radial weights)
   bool reference_area_only = false;  ///< reference triangles by area alone
 };
 
 /// The probe estimator's options compared with the reference: every axis strategy with all
-/// hits shaded and with one chosen (the render tests and the bench run the same list).
+/// hits shaded and with one chosen, and a probe per channel (`each`) with each axis strategy
+/// and with one hit chosen (the render tests and the bench run the same list).
 struct ProbeOptionCase {
   const char* name;
   ProbeAxes axes;
   ProbeHits hits;
+  ProbeChannels channels = ProbeChannels::mis;
 };
 inline constexpr ProbeOptionCase kProbeOptionCases[] = {
-    {"mis/all", ProbeAxes::mis, ProbeHits::all},       {"mis/one", ProbeAxes::mis, ProbeHits::one},
-    {"normal/all", ProbeAxes::normal, ProbeHits::all}, {"normal/one", ProbeAxes::normal, ProbeHits::one},
-    {"split/all", ProbeAxes::split, ProbeHits::all},   {"split/one", ProbeAxes::split, ProbeHits::one}};
+    {"mis/all", ProbeAxes::mis, ProbeHits::all},
+    {"mis/one", ProbeAxes::mis, ProbeHits::one},
+    {"normal/all", ProbeAxes::normal, ProbeHits::all},
+    {"normal/one", ProbeAxes::normal, ProbeHits::one},
+    {"split/all", ProbeAxes::split, ProbeHits::all},
+    {"split/one", ProbeAxes::split, ProbeHits::one},
+    {"mis/all/each", ProbeAxes::mis, ProbeHits::all, ProbeChannels::each},
+    {"mis/one/each", ProbeAxes::mis, ProbeHits::one, ProbeChannels::each},
+    {"split/all/each", ProbeAxes::split, ProbeHits::all, ProbeChannels::each}};
 
 struct SssRender {
   int width = 20, height = 20, spp = 16;

@@ -69,10 +69,14 @@ TEST_P(ReferenceAgreement, EveryProbeOptionAgreesWithTheReferenceStillAndMoving)
       SssVariant v;
       v.axes = o.axes;
       v.hits = o.hits;
+      v.channels = o.channels;
       // One hit per probe, and the normal axis alone (1 / |n . n_i| weights where a small
-      // sphere turns parallel to n), are the noisy options: four times the samples.
+      // sphere turns parallel to n), are the noisy options: four times the samples. A probe
+      // per channel: twice that (its tangent probes' tails in dark regions).
       bool noisy = o.hits == ProbeHits::one || o.axes == ProbeAxes::normal;
-      Image probe = render(shape, motion, v, noisy ? 4 * kProbeSpp : kProbeSpp);
+      int spp = noisy ? 4 * kProbeSpp : kProbeSpp;
+      if (o.channels == ProbeChannels::each) spp *= 2;
+      Image probe = render(shape, motion, v, spp);
       std::string combo = std::string(test::shape_name(shape)) + " " + test::motion_name(motion) + " " + o.name;
       RegionStats all = test::image_stats(probe, ref);
       if (shape == SssShape::corner && o.axes == ProbeAxes::normal) {

@@ -30,6 +30,9 @@ TEST(SubsurfaceKeys, DefaultsAndEveryKey) {
   EXPECT_FLOAT_EQ(pn.materials[0].subsurface.options.normal_probability, 0.5f);
   Shot sp = test::parse(with_material(R"({"type": "subsurface", "probe_axes": "split"})"));
   EXPECT_EQ(sp.materials[0].subsurface.options.axes, ProbeAxes::split);
+  EXPECT_EQ(sp.materials[0].subsurface.options.channels, ProbeChannels::mis);
+  Shot ch = test::parse(with_material(R"({"type": "subsurface", "probe_channels": "each"})"));
+  EXPECT_EQ(ch.materials[0].subsurface.options.channels, ProbeChannels::each);
   Shot named = test::parse(with_material(R"({"type": "subsurface", "profile": "gaussian", "radius": [1, 0.4, 0.2]})"));
   ASSERT_EQ(named.materials[0].subsurface.lobes.size(), 1u);
   EXPECT_EQ(named.materials[0].subsurface.lobes[0].kind, LobeKind::gaussian);
@@ -85,6 +88,8 @@ TEST(SubsurfaceKeys, Errors) {
                      "burley");
   test::expect_error(with_material(R"({"type": "subsurface", "probe_axes": "uvn"})"), "/materials/skin/probe_axes",
                      "mis");
+  test::expect_error(with_material(R"({"type": "subsurface", "probe_channels": "hero"})"),
+                     "/materials/skin/probe_channels", "each");
   test::expect_error(with_material(R"({"type": "subsurface", "roughness": 0.3})"), "/materials/skin/roughness",
                      "unknown key");
   test::expect_error(with_material(R"({"type": "subsurface", "profile": [{"type": "cubic"}]})"),
