@@ -83,6 +83,14 @@ struct ProbeOptions {
   /// the normal probes' three channel intervals of u1 dyadic ([1/4, 1/2), [1/2, 3/4),
   /// [3/4, 1)), so each channel's probes stay an exact (0,2)-net of the pixel's samples.
   static constexpr float kMaterialNormalProbability = 0.75f;
+  /// The subsurface material's default heuristic, power: on bench/cycles' head (an object
+  /// much larger than the profile) the balance heuristic hands the tangent probes' hits a
+  /// share of the estimate where the normal probes cover the surface well, and those hits
+  /// (a grazing chord meets the surface or not) stratify poorly; the power heuristic leaves
+  /// them less (CPU time to equal RMSE against Cycles 0.93x -> 0.88x static, 0.80x -> 0.63x
+  /// moving; 1.5x less variance at 64 spp). Where the profile is as wide as the object
+  /// (examples/04_subsurface) balance is 5-15 % better; that shot sets it.
+  static constexpr MisHeuristic kMaterialHeuristic = MisHeuristic::power;
 };
 
 /// Axis indices of the shading frame: 0 = s (King et al.'s u), 1 = t (v), 2 = n.

@@ -150,7 +150,10 @@ struct SubsurfaceDesc {
   Param<float> coat_roughness{0.3f};
   BoundaryKind boundary = BoundaryKind::fresnel;
   /// probe_axes, probe_hits, probe_channels, lobe_sampling, mis, probe_normal_probability
-  ProbeOptions options{.normal_probability = ProbeOptions::kMaterialNormalProbability};
+  /// The material's defaults differ from the seed's: p_n 3/4 and the power heuristic
+  /// (ProbeOptions::kMaterialNormalProbability, kMaterialHeuristic).
+  ProbeOptions options{.heuristic = ProbeOptions::kMaterialHeuristic,
+                       .normal_probability = ProbeOptions::kMaterialNormalProbability};
   int diffuse_depth = 4;     ///< bounces after which the BSSRDF becomes a diffuse lobe
   float albedo_blur = 0.5f;  ///< albedo = A(xo)^(1-b) A(xi)^b, b in [0, 1]
   std::string set;           ///< subsurface set name; empty = the material's name
