@@ -40,6 +40,15 @@ add_subdirectory(src/render)
 add_subdirectory(src/tools)
 add_subdirectory(src/io)
 add_subdirectory(src/app)
+if(DERMIS_SANITIZE)
+  # why: the sanitizer build exists to run the test suite, where these modules (shot
+  # parsing, the CLI and farm commands, file I/O, the seam analysis) take little of the run
+  # time but, instrumented at -O2, most of the build time (shot_loader.cpp alone ~45 s);
+  # at -O1 they build about 30 % faster. The rendering modules keep the build type's -O2.
+  foreach(target dermis_scene dermis_app dermis_io dermis_tools)
+    target_compile_options(${target} PRIVATE -O1)
+  endforeach()
+endif()
 
 if(DERMIS_BUILD_TESTS)
   enable_testing()

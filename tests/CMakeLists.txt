@@ -7,6 +7,11 @@ function(dermis_add_test)
     list(GET T_UNPARSED_ARGUMENTS 0 name)
   endif()
   add_executable(${name} ${T_SOURCES})
+  # why -O1: test code spends its time in the modules it calls, which keep the build type's
+  # optimization, while GoogleTest's macros make the test files the slowest to compile
+  # (-O1 takes a quarter less time than -O3 on them; CI builds the suite twice on 2 cores).
+  # Without -ffast-math and without FMA contraction (ISO C++20) the results do not depend on it.
+  target_compile_options(${name} PRIVATE -O1)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main dermis_test_support)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "DERMIS_BIN=${CMAKE_BINARY_DIR}/bin;DERMIS_SOURCE=${CMAKE_SOURCE_DIR}")
