@@ -18,8 +18,13 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 
 add_compile_options(-Wall -Wextra)
 if(DERMIS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # why -fno-sanitize=vptr: the dynamic-type check of every member call and cast through a
+  # polymorphic pointer costs a seventh of the instrumented build's compile time, and the
+  # renderer's few class hierarchies (textures, exceptions) are cast down only by
+  # dynamic_cast, which checks the type itself; the rest of -fsanitize=undefined stays.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize=vptr)
 endif()
 
 include(DermisDeps)

@@ -381,6 +381,15 @@ SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
     // is already outside the smooth surface.
     Vec3 side = dot(s.ng, s.ns) < 0 ? -s.ng : s.ng;
     if (is_finite(q) && dot(q - s.p, side) > 0) s.p_offset = q;
+    float kappa = 0;  // why 0, not -1: the corner normals describe the surface
+    for (int k = 0; k < 3; ++k) {
+      int l = (k + 1) % 3;
+      float el2 = length_squared(p[l] - p[k]), a2 = length_squared(n[k]), b2 = length_squared(n[l]);
+      if (!(el2 > 0) || !(a2 > 0) || !(b2 > 0)) continue;
+      float dn = length(n[l] / std::sqrt(b2) - n[k] / std::sqrt(a2));
+      kappa = std::max(kappa, dn / std::sqrt(el2));
+    }
+    if (std::isfinite(kappa)) s.curvature = kappa;
   }
   if (!m.corner_uvs.empty()) {
     const Vec2* t = &m.corner_uvs[3 * size_t(hit.prim)];
@@ -408,6 +417,9 @@ SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
     s.ns = normalize(xf.normal(s.ns));
     s.dpdu = xf.vector(s.dpdu);
     s.dpdv = xf.vector(s.dpdv);
+    // Lengths scale with the transform, the normals' turn does not.
+    float el = length(e1), wl = length(xf.vector(e1));
+    if (el > 0 && wl > 0 && s.curvature > 0) s.curvature *= el / wl;
   }
   // The geometric normal follows the shading normal's side: OBJ normals, not the
   // winding, say which side is out.

@@ -64,6 +64,10 @@ struct SurfacePoint {
   /// blended by the barycentrics, kept only where that moves p out of the surface on the side
   /// of ns). Equal to p for meshes without normals.
   Vec3 p_offset;
+  /// How fast the surface turns here (1/length): the largest change of the unit corner
+  /// normals per unit length along the triangle's edges, in world units; -1 (unknown) for
+  /// meshes without normals, whose flat triangles say nothing of the surface they stand for.
+  float curvature = -1;
 };
 
 /// A triangle of a subsurface set at one time: its object and primitive and its corners in

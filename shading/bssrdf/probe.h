@@ -91,7 +91,23 @@ struct ProbeOptions {
   /// moving; 1.5x less variance at 64 spp). Where the profile is as wide as the object
   /// (examples/04_subsurface) balance is 5-15 % better; that shot sets it.
   static constexpr MisHeuristic kMaterialHeuristic = MisHeuristic::power;
+  /// `mis` only: p_n chosen per shading point from how fast the surface turns there at the
+  /// profile's scale (normal_probability_at) instead of normal_probability.
+  bool adaptive_normal_probability = false;
 };
+
+/// The p_n of `o` at a shading point where the surface turns at `curvature` (1/length): with
+/// adaptive_normal_probability the tangent axes take p_t = clamp(curvature * r75, 1/12, 1/2)
+/// together, r75 the radius that holds 3/4 of the widest channel's widest lobe (the normal
+/// turns by about curvature * r75 radians across most of the profile: where that is small the
+/// surface is flat at the profile's scale and a tangent probe finds little), so p_n is in
+/// [1/2, 11/12]; otherwise o.normal_probability. Why the floor 1/12: where two flat
+/// surfaces meet at a corner the curvature says flat, and the tangent probes that find the
+/// other surface carry 1 / p_t; with 1/16 the concave-corner test shape's estimate was off by
+/// 5.7 standard errors at 64 spp (its tail not yet sampled), with 1/12 it is not. Any p_n in (0, 1) is unbiased as long as the
+/// probes of a shading point and their weights use the same one.
+/// A negative curvature (unknown: a mesh without normals) gives o.normal_probability too.
+float normal_probability_at(const ProbeOptions& o, const RgbProfile& profile, float curvature);
 
 /// Axis indices of the shading frame: 0 = s (King et al.'s u), 1 = t (v), 2 = n.
 inline Vec3 frame_axis(const Frame& f, int axis) { return axis == 0 ? f.s : (axis == 1 ? f.t : f.n); }

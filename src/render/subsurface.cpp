@@ -108,14 +108,14 @@ void trace_probe(const ProbeContext& c, const ProbeSegment& seg, uint32_t probe_
     const Material& mi = c.s.material(sp.object);
     // why: probe scenes hold only subsurface objects of the set; anything else is a bug.
     if (!mi.is_subsurface()) continue;
-    float w = probe_hit_weight(c.xo.p, c.frame, c.profile, seg, sp.p, sp.ng, c.m.subsurface.options);
+    float w = probe_hit_weight(c.xo.p, c.frame, c.profile, seg, sp.p, sp.ng, c.options);
     if (c.m.subsurface.test.radial_disk_weight) w *= radial_disk_factor(c.xo.p, sp.p, seg);
     if (!(w > 0)) continue;
     const size_t before = out.size();
     const uint32_t stream = probe_index * ProbeHit::kHitStreams + along;
-    if (c.m.subsurface.options.channels == ProbeChannels::each)
+    if (c.options.channels == ProbeChannels::each)
       add_entry(c, sp, mi, length(c.xo.p - sp.p), w, stream, out, seg.channel,
-                probe_all_channels_weight(c.xo.p, c.frame, c.profile, sp.p, sp.ng, c.m.subsurface.options));
+                probe_all_channels_weight(c.xo.p, c.frame, c.profile, sp.p, sp.ng, c.options));
     else
       add_entry(c, sp, mi, length(c.xo.p - sp.p), w, stream, out);
     if (out.size() > before) along = std::min(along + 1, ProbeHit::kHitStreams - 1);
@@ -126,7 +126,7 @@ void trace_probe(const ProbeContext& c, const ProbeSegment& seg, uint32_t probe_
 /// `each` channels, that for every active channel.
 void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHit>& hits, uint64_t& rays) {
   hits.clear();
-  const ProbeOptions& o = c.m.subsurface.options;
+  const ProbeOptions& o = c.options;
   const bool each = o.channels == ProbeChannels::each;
   // One pass with the channel chosen by the probe (mis), or one per active channel (each),
   // the first active channel's with the plain pairs and the others' with digitally shifted
@@ -202,7 +202,9 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   out.subsurface = true;
   // Entry: through the coat (T), the boundary term at wo, the branch probability divided out.
   float entry = m.subsurface.boundary.eval(wo_local.z) * (coat ? coat->transmittance(wo_local.z) : 1.0f) / (1 - p_coat);
-  ProbeContext c{s, m, xo, Frame::from_normal_tangent(xo.ns, xo.dpdu), m.profile_at(ctx, albedo), albedo, cone_width};
+  ProbeContext c{s, m, xo, Frame::from_normal_tangent(xo.ns, xo.dpdu), m.profile_at(ctx, albedo), albedo, cone_width,
+                 m.subsurface.options};
+  c.options.normal_probability = normal_probability_at(c.options, c.profile, xo.curvature);
   static thread_local std::vector<ProbeHit> hits;
   if (m.subsurface.estimator == SubsurfaceEstimator::reference)
     sample_reference_hits(c, bs, hits);
@@ -235,7 +237,9 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
         shaded.push_back({size_t(choice->index), 1 / choice->probability, stream});
       }
     }
-    if (shaded.empty()) return out;
+    // why not with `each`: a hit may carry the continuation's weight with none of its
+    // own channel's (on its sphere's rim); the continuation below still takes it.
+    if (shaded.empty() && !each) return out;
   } else {
     for (size_t i = 0; i < hits.size(); ++i) shaded.push_back({i, 1.0f, hits[i].stream});
   }
@@ -263,7 +267,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   }
   // Continue from one hit chosen in proportion to its weight (no path splitting): among all
   // hits (with `each` channels by their every-channel weight), or the one shaded hit.
-  size_t j = shaded.front().i;
+  size_t j = shaded.empty() ? 0 : shaded.front().i;
   float pj = 1;
   float cont_scale = 1;
   if (each || m.subsurface.options.hits == ProbeHits::all) {

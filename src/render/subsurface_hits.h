@@ -45,6 +45,7 @@ struct ProbeContext {
   RgbProfile profile;  ///< at xo
   Rgb albedo;          ///< A(xo)
   float cone_width;    ///< xo's footprint, for the hits' texture lookups
+  ProbeOptions options;  ///< the material's, with p_n resolved at xo (normal_probability_at)
 };
 
 /// A(xi) of a probe hit `sp` (material `mi`) for the BSSRDF of context `c`, through the

@@ -150,10 +150,12 @@ struct SubsurfaceDesc {
   Param<float> coat_roughness{0.3f};
   BoundaryKind boundary = BoundaryKind::fresnel;
   /// probe_axes, probe_hits, probe_channels, lobe_sampling, mis, probe_normal_probability
-  /// The material's defaults differ from the seed's: p_n 3/4 and the power heuristic
-  /// (ProbeOptions::kMaterialNormalProbability, kMaterialHeuristic).
+  /// The material's defaults differ from the seed's: p_n from the curvature (3/4 where a
+  /// number is asked for) and the power heuristic (ProbeOptions::kMaterialNormalProbability,
+  /// kMaterialHeuristic, adaptive_normal_probability).
   ProbeOptions options{.heuristic = ProbeOptions::kMaterialHeuristic,
-                       .normal_probability = ProbeOptions::kMaterialNormalProbability};
+                       .normal_probability = ProbeOptions::kMaterialNormalProbability,
+                       .adaptive_normal_probability = true};
   int diffuse_depth = 4;     ///< bounces after which the BSSRDF becomes a diffuse lobe
   float albedo_blur = 0.5f;  ///< albedo = A(xo)^(1-b) A(xi)^b, b in [0, 1]
   std::string set;           ///< subsurface set name; empty = the material's name

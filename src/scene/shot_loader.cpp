@@ -796,6 +796,15 @@ void ShotParser::parse_subsurface(const Json& j, const std::string& p, MaterialD
   choice("probe_channels", {"mis", "each"}, "probe_channels",
          [&](int t) { ss.options.channels = ProbeChannels(t); });
   opt(j, p, "probe_normal_probability", [&](const Json& v, const std::string& k) {
+    if (v.is_string() && v.get<std::string>() == "auto") {
+      ss.options.adaptive_normal_probability = true;
+      return;
+    }
+    if (v.is_string()) {
+      r_.error(k, "expected a number in (0, 1) or \"auto\", got \"" + v.get<std::string>() + "\"");
+      return;
+    }
+    ss.options.adaptive_normal_probability = false;  // a number fixes p_n
     r_.read_float(v, k, ss.options.normal_probability,
                   Range::open(0, 1).because("the tangent axes need probes where the surface is steep"));
   });

@@ -18,6 +18,60 @@ TriangleMesh unit_square_z0() {
   return m;
 }
 
+/// A latitude-longitude sphere of radius r with its exact normals at the corners.
+TriangleMesh normal_sphere(float r, int n = 24) {
+  TriangleMesh m;
+  m.name = "sphere";
+  auto at = [&](int i, int j) {
+    float th = kPi * float(i) / float(n), ph = 2 * kPi * float(j) / float(n);
+    return Vec3(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+  };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Vec3 q[4] = {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
+      for (int t : {0, 1, 2, 0, 2, 3}) {
+        m.indices.push_back(uint32_t(m.positions.size()));
+        m.positions.push_back(q[t] * r);
+        m.corner_normals.push_back(q[t]);
+      }
+    }
+  return m;
+}
+
+TEST(Accel, CurvatureIsOneOverTheRadiusOnASphereScaledWithItsInstanceZeroWhereFlatUnknownWhenFaceted) {
+  // On a sphere the corner normals are the corners over the radius: |dn| / |dp| = 1 / r on
+  // every edge, whatever the tessellation.
+  for (float scale : {1.0f, 3.0f}) {
+    Accel a;
+    if (scale == 1) {
+      a.add(normal_sphere(2));
+    } else {
+      Trs t;
+      t.scale = Vec3(scale);
+      t.translate = Vec3(0.5f, 0, 0);
+      a.add_instance(normal_sphere(2), {t, t});  // two equal motion steps: a still instance
+    }
+    a.commit();
+    Ray r{{0.3f, 0.2f, 20}, {0, 0, -1}};
+    auto h = a.intersect(r);
+    ASSERT_TRUE(h.has_value());
+    EXPECT_NEAR(a.surface(*h, r).curvature, 1 / (2 * scale), 1e-4f / scale) << "scale " << scale;
+  }
+  TriangleMesh flat = unit_square_z0();
+  flat.corner_normals.assign(6, Vec3(0, 0, 1));
+  TriangleMesh faceted = normal_sphere(2);
+  faceted.corner_normals.clear();
+  for (TriangleMesh* m : {&flat, &faceted}) {
+    Accel a;
+    a.add(*m);
+    a.commit();
+    Ray r{{0.3f, 0.2f, 20}, {0, 0, -1}};
+    auto h = a.intersect(r);
+    ASSERT_TRUE(h.has_value());
+    EXPECT_EQ(a.surface(*h, r).curvature, m == &flat ? 0.0f : -1.0f) << m->name;  // faceted: unknown
+  }
+}
+
 TEST(Accel, HitsSquareAtTheRightDistanceAndUv) {
   Accel a;
   a.add(unit_square_z0());

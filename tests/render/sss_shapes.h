@@ -26,19 +26,22 @@ struct SssVariant {
   ProbeAxes axes = ProbeAxes::mis;
   ProbeHits hits = ProbeHits::all;
   ProbeChannels channels = ProbeChannels::mis;
+  bool adaptive_normal_probability = false;
   int reference_samples = 32;
   bool radial_disk_weight = false;   ///< the negative control (Cycles' radial weights)
   bool reference_area_only = false;  ///< reference triangles by area alone
 };
 
 /// The probe estimator's options compared with the reference: every axis strategy with all
-/// hits shaded and with one chosen, and a probe per channel (`each`) with each axis strategy
-/// and with one hit chosen (the render tests and the bench run the same list).
+/// hits shaded and with one chosen, a probe per channel (`each`) with each axis strategy and
+/// with one hit chosen, and p_n from the curvature (`auto`) (the render tests and the bench
+/// run the same list).
 struct ProbeOptionCase {
   const char* name;
   ProbeAxes axes;
   ProbeHits hits;
   ProbeChannels channels = ProbeChannels::mis;
+  bool adaptive_normal_probability = false;  ///< probe_normal_probability "auto"
 };
 inline constexpr ProbeOptionCase kProbeOptionCases[] = {
     {"mis/all", ProbeAxes::mis, ProbeHits::all},
@@ -49,7 +52,8 @@ inline constexpr ProbeOptionCase kProbeOptionCases[] = {
     {"split/one", ProbeAxes::split, ProbeHits::one},
     {"mis/all/each", ProbeAxes::mis, ProbeHits::all, ProbeChannels::each},
     {"mis/one/each", ProbeAxes::mis, ProbeHits::one, ProbeChannels::each},
-    {"split/all/each", ProbeAxes::split, ProbeHits::all, ProbeChannels::each}};
+    {"split/all/each", ProbeAxes::split, ProbeHits::all, ProbeChannels::each},
+    {"mis/all/auto", ProbeAxes::mis, ProbeHits::all, ProbeChannels::mis, true}};
 
 struct SssRender {
   int width = 20, height = 20, spp = 16;

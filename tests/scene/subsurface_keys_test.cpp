@@ -25,9 +25,13 @@ TEST(SubsurfaceKeys, DefaultsAndEveryKey) {
   EXPECT_FALSE(m0.subsurface.coat);
   EXPECT_EQ(d.render.aovs, std::vector<std::string>{"sss"});
   EXPECT_FLOAT_EQ(m0.subsurface.options.normal_probability, 0.75f);
+  EXPECT_TRUE(m0.subsurface.options.adaptive_normal_probability);  // the default: "auto"
   EXPECT_FLOAT_EQ(ProbeOptions::kSeedNormalProbability, 0.5f);  // King et al.'s u 1/4, v 1/4, n 1/2
   Shot pn = test::parse(with_material(R"({"type": "subsurface", "probe_normal_probability": 0.5})"));
   EXPECT_FLOAT_EQ(pn.materials[0].subsurface.options.normal_probability, 0.5f);
+  EXPECT_FALSE(pn.materials[0].subsurface.options.adaptive_normal_probability);
+  Shot pa = test::parse(with_material(R"({"type": "subsurface", "probe_normal_probability": "auto"})"));
+  EXPECT_TRUE(pa.materials[0].subsurface.options.adaptive_normal_probability);
   Shot sp = test::parse(with_material(R"({"type": "subsurface", "probe_axes": "split"})"));
   EXPECT_EQ(sp.materials[0].subsurface.options.axes, ProbeAxes::split);
   EXPECT_EQ(sp.materials[0].subsurface.options.channels, ProbeChannels::mis);
@@ -88,6 +92,8 @@ TEST(SubsurfaceKeys, Errors) {
                      "burley");
   test::expect_error(with_material(R"({"type": "subsurface", "probe_axes": "uvn"})"), "/materials/skin/probe_axes",
                      "mis");
+  test::expect_error(with_material(R"({"type": "subsurface", "probe_normal_probability": "often"})"),
+                     "/materials/skin/probe_normal_probability", "auto");
   test::expect_error(with_material(R"({"type": "subsurface", "probe_channels": "hero"})"),
                      "/materials/skin/probe_channels", "each");
   test::expect_error(with_material(R"({"type": "subsurface", "roughness": 0.3})"), "/materials/skin/roughness",
