@@ -124,6 +124,7 @@ struct CameraHit {
   Rgb albedo;
   float cone = 0;
   float entry = 1;
+  ProbeOptions options;  // the material's, with p_n resolved at this point (as the integrator)
 };
 
 struct Scenes {
@@ -143,7 +144,7 @@ void trace_probe(const RenderScene& s, const CameraHit& x, const ProbeSegment& s
     ShadingPoint sp = make_probe_point(s, h, r, x.sp.side, x.cone);
     const Material& mi = s.material(sp.object);
     if (!mi.is_subsurface()) continue;
-    float w = probe_hit_weight(x.sp.p, x.probe_frame, x.profile, seg, sp.p, sp.ng, x.m->subsurface.options);
+    float w = probe_hit_weight(x.sp.p, x.probe_frame, x.profile, seg, sp.p, sp.ng, x.options);
     if (!(w > 0)) continue;
     Rgb a = x.m->blended_albedo(x.albedo, mi.albedo_at(sp.texture())) * x.profile.shape(length(x.sp.p - sp.p)) * w;
     if (a.is_black() || !a.is_finite()) continue;
@@ -219,6 +220,10 @@ bool shading_point(const RenderScene& s, int px, int py, Ray& cam, CameraHit& x)
   TextureContext ctx = x.sp.texture();
   x.albedo = x.m->albedo_at(ctx);
   x.profile = x.m->profile_at(ctx, x.albedo);
+  x.options = x.m->subsurface.options;
+  x.options.normal_probability = normal_probability_at(x.options, x.profile, x.sp.curvature);
+  if (x.options.channels != ProbeChannels::mis)
+    throw std::runtime_error("bench_sss_variance models probe_channels \"mis\" only");
   x.entry = x.m->subsurface.boundary.eval(x.wo_local.z);
   return true;
 }
@@ -346,7 +351,7 @@ Outer outer_sample(const Scenes& sc, const CameraHit& x, const Options& o, uint6
   Outer out;
   std::vector<ProbeHit> hits;
   std::optional<ProbeSegment> first;
-  const ProbeOptions& opt = x.m->subsurface.options;
+  const ProbeOptions& opt = x.options;
   if (opt.axes == ProbeAxes::split) {
     for (int a = 0; a < 3; ++a) {
       float u1 = rng.uniform(), u2 = rng.uniform();
@@ -619,7 +624,7 @@ int run(const Options& o) {
     shading_point(*scene, pix[0].first, pix[0].second, r, first);
   }
   const RgbProfile& prof = first.profile;
-  const ProbeOptions& opt = first.m->subsurface.options;
+  const ProbeOptions& opt = first.options;
   std::printf("subsurface variance decomposition: %s, frame %d\n", o.shot.c_str(), frame);
   std::printf(
       "  %zu of %zu subsurface pixels; %d probes x %d exit samples each (direct and continuation); "
@@ -628,11 +633,12 @@ int run(const Options& o) {
   std::printf("  profile Rmax %.4f; channel d or rmax:", prof.rmax());
   for (int c = 0; c < 3; ++c)
     if (prof.active(c)) std::printf(" %c %.5f", "RGB"[c], prof.channels[size_t(c)].lobes[0].lobe.parameter());
-  std::printf("; %zu lights; probe axes %s (p_n %.3g), hits %s\n", scene->lights.size(),
+  std::printf("; %zu lights; probe axes %s (p_n %.3g%s), hits %s\n", scene->lights.size(),
               opt.axes == ProbeAxes::mis     ? "mis"
               : opt.axes == ProbeAxes::split ? "split"
                                              : "normal",
-              axis_probability(2, opt), opt.hits == ProbeHits::all ? "all" : "one");
+              axis_probability(2, opt), opt.adaptive_normal_probability ? " at the first point: auto" : "",
+              opt.hits == ProbeHits::all ? "all" : "one");
 
   std::vector<PixelResult> results(pix.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, pix.size(), 1), [&](const tbb::blocked_range<size_t>& r) {

@@ -69,7 +69,9 @@ TEST(Sampler, ShiftedCopiesStayStratifiedPerPixelAndDiffer) {
         }
         EXPECT_TRUE(is_02_stratified(k1, m)) << "m=" << m << " d=" << d;
         EXPECT_TRUE(is_02_stratified(k2, m)) << "m=" << m << " d=" << d;
-        if (m == 8) EXPECT_FALSE(is_02_stratified(extra, m)) << "d=" << d;
+        if (m == 8) {
+          EXPECT_FALSE(is_02_stratified(extra, m)) << "d=" << d;
+        }
         int same = 0;
         for (size_t i = 0; i < k0.size(); ++i) same += (k0[i].x == k1[i].x) + (k1[i].x == k2[i].x);
         EXPECT_EQ(same, 0);
