@@ -4,7 +4,7 @@
 # (oiiotool from openimageio-tools):
 #   out/painted_head/sets_side_by_side.png   left: one set, right: head / ears / lips split
 #   out/painted_head/seams_side_by_side.png  the two seam overlays (green: seamless, red: visible)
-# Extra arguments go to every command, e.g. --res 320x320 --spp 64.
+# Extra arguments go to every command, e.g. --res 320x320 --spp 128.
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$here/../.."
