@@ -221,7 +221,9 @@ bool shading_point(const RenderScene& s, int px, int py, Ray& cam, CameraHit& x)
   x.albedo = x.m->albedo_at(ctx);
   x.profile = x.m->profile_at(ctx, x.albedo);
   x.options = x.m->subsurface.options;
-  x.options.normal_probability = normal_probability_at(x.options, x.profile, x.sp.curvature);
+  if (x.options.adaptive_normal_probability)
+    x.options.normal_probability =
+        normal_probability_at(x.options, x.profile, s.accel.curvature(x.sp.object, x.sp.prim, x.sp.time));
   if (x.options.channels != ProbeChannels::mis)
     throw std::runtime_error("bench_sss_variance models probe_channels \"mis\" only");
   x.entry = x.m->subsurface.boundary.eval(x.wo_local.z);

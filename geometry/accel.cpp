@@ -381,15 +381,6 @@ SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
     // is already outside the smooth surface.
     Vec3 side = dot(s.ng, s.ns) < 0 ? -s.ng : s.ng;
     if (is_finite(q) && dot(q - s.p, side) > 0) s.p_offset = q;
-    float kappa = 0;  // why 0, not -1: the corner normals describe the surface
-    for (int k = 0; k < 3; ++k) {
-      int l = (k + 1) % 3;
-      float el2 = length_squared(p[l] - p[k]), a2 = length_squared(n[k]), b2 = length_squared(n[l]);
-      if (!(el2 > 0) || !(a2 > 0) || !(b2 > 0)) continue;
-      float dn = length(n[l] / std::sqrt(b2) - n[k] / std::sqrt(a2));
-      kappa = std::max(kappa, dn / std::sqrt(el2));
-    }
-    if (std::isfinite(kappa)) s.curvature = kappa;
   }
   if (!m.corner_uvs.empty()) {
     const Vec2* t = &m.corner_uvs[3 * size_t(hit.prim)];
@@ -417,14 +408,37 @@ SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
     s.ns = normalize(xf.normal(s.ns));
     s.dpdu = xf.vector(s.dpdu);
     s.dpdv = xf.vector(s.dpdv);
-    // Lengths scale with the transform, the normals' turn does not.
-    float el = length(e1), wl = length(xf.vector(e1));
-    if (el > 0 && wl > 0 && s.curvature > 0) s.curvature *= el / wl;
   }
   // The geometric normal follows the shading normal's side: OBJ normals, not the
   // winding, say which side is out.
   if (dot(s.ng, s.ns) < 0) s.ng = -s.ng;
   return s;
+}
+
+float Accel::curvature(uint32_t mesh, uint32_t prim, float time) const {
+  DERMIS_CHECK(mesh < impl_->objects.size());
+  const Object& o = impl_->objects[mesh];
+  const TriangleMesh& m = o.mesh;
+  if (m.corner_normals.empty()) return -1;
+  Vec3 p[3], n[3];
+  corners_at(m, prim, time, p);
+  normals_at(m, prim, time, n);
+  float kappa = 0;  // why 0, not -1: the corner normals describe the surface
+  for (int k = 0; k < 3; ++k) {
+    int l = (k + 1) % 3;
+    float el2 = length_squared(p[l] - p[k]), a2 = length_squared(n[k]), b2 = length_squared(n[l]);
+    if (!(el2 > 0) || !(a2 > 0) || !(b2 > 0)) continue;
+    float dn = length(n[l] / std::sqrt(b2) - n[k] / std::sqrt(a2));
+    kappa = std::max(kappa, dn / std::sqrt(el2));
+  }
+  if (!std::isfinite(kappa)) return -1;
+  if (kappa > 0 && !o.steps.empty()) {
+    // Lengths scale with the instance's transform, the normals' turn does not.
+    Vec3 e = p[1] - p[0];
+    float el = length(e), wl = length(interpolate_steps(o.steps, time).transform().vector(e));
+    if (el > 0 && wl > 0) kappa *= el / wl;
+  }
+  return kappa;
 }
 
 Vec3 Accel::position_at(const Hit& hit, float time) const {

@@ -64,10 +64,6 @@ struct SurfacePoint {
   /// blended by the barycentrics, kept only where that moves p out of the surface on the side
   /// of ns). Equal to p for meshes without normals.
   Vec3 p_offset;
-  /// How fast the surface turns here (1/length): the largest change of the unit corner
-  /// normals per unit length along the triangle's edges, in world units; -1 (unknown) for
-  /// meshes without normals, whose flat triangles say nothing of the surface they stand for.
-  float curvature = -1;
 };
 
 /// A triangle of a subsurface set at one time: its object and primitive and its corners in
@@ -129,6 +125,12 @@ class Accel {
   bool occluded(const Ray& ray, HitScope scope = HitScope::Surfaces, int skip_light = -1) const;
   /// Surface data of a surface hit (not of a light hit).
   SurfacePoint surface(const Hit& hit, const Ray& ray) const;
+  /// How fast the surface turns on triangle `prim` of mesh `mesh` at time `time`
+  /// (1/length): the largest change of the unit corner normals per unit length along the
+  /// triangle's edges, in world units; -1 (unknown) for meshes without normals, whose flat
+  /// triangles say nothing of the surface they stand for. On demand (the subsurface
+  /// material's adaptive probe axes), not part of surface().
+  float curvature(uint32_t mesh, uint32_t prim, float time) const;
   /// World position at time `time` of the surface point with the hit's barycentrics (for
   /// motion vectors).
   Vec3 position_at(const Hit& hit, float time) const;

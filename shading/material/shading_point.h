@@ -28,9 +28,6 @@ struct ShadingPoint {
   /// -1 otherwise (subsurface exits face out on the same side).
   float side = 1;
   float time = 0.5f;  ///< the ray's time in the frame's motion interval, [0, 1]
-  /// How fast the surface turns here (1/length; geometry/accel.h SurfacePoint::curvature);
-  /// -1 when unknown (a mesh without normals).
-  float curvature = -1;
   /// False when the mesh has no UVs or they are degenerate on this triangle: dpdu and dpdv
   /// are then an orthonormal tangent frame, and bump mapping has no texture direction.
   bool has_uv_derivatives = false;

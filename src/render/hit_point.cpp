@@ -21,7 +21,6 @@ ShadingPoint from_surface(const SurfacePoint& g, const Hit& hit, float time) {
   sp.dpdv = g.dpdv;
   sp.uv = g.uv;
   sp.has_uv_derivatives = g.has_uv_derivatives;
-  sp.curvature = g.curvature;
   sp.object = hit.mesh;
   sp.prim = hit.prim;
   sp.time = time;

@@ -204,7 +204,9 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   float entry = m.subsurface.boundary.eval(wo_local.z) * (coat ? coat->transmittance(wo_local.z) : 1.0f) / (1 - p_coat);
   ProbeContext c{s, m, xo, Frame::from_normal_tangent(xo.ns, xo.dpdu), m.profile_at(ctx, albedo), albedo, cone_width,
                  m.subsurface.options};
-  c.options.normal_probability = normal_probability_at(c.options, c.profile, xo.curvature);
+  if (c.options.adaptive_normal_probability)
+    c.options.normal_probability =
+        normal_probability_at(c.options, c.profile, s.accel.curvature(xo.object, xo.prim, xo.time));
   static thread_local std::vector<ProbeHit> hits;
   if (m.subsurface.estimator == SubsurfaceEstimator::reference)
     sample_reference_hits(c, bs, hits);

@@ -55,7 +55,7 @@ TEST(Accel, CurvatureIsOneOverTheRadiusOnASphereScaledWithItsInstanceZeroWhereFl
     Ray r{{0.3f, 0.2f, 20}, {0, 0, -1}};
     auto h = a.intersect(r);
     ASSERT_TRUE(h.has_value());
-    EXPECT_NEAR(a.surface(*h, r).curvature, 1 / (2 * scale), 1e-4f / scale) << "scale " << scale;
+    EXPECT_NEAR(a.curvature(h->mesh, h->prim, r.time), 1 / (2 * scale), 1e-4f / scale) << "scale " << scale;
   }
   TriangleMesh flat = unit_square_z0();
   flat.corner_normals.assign(6, Vec3(0, 0, 1));
@@ -68,7 +68,7 @@ TEST(Accel, CurvatureIsOneOverTheRadiusOnASphereScaledWithItsInstanceZeroWhereFl
     Ray r{{0.3f, 0.2f, 20}, {0, 0, -1}};
     auto h = a.intersect(r);
     ASSERT_TRUE(h.has_value());
-    EXPECT_EQ(a.surface(*h, r).curvature, m == &flat ? 0.0f : -1.0f) << m->name;  // faceted: unknown
+    EXPECT_EQ(a.curvature(h->mesh, h->prim, r.time), m == &flat ? 0.0f : -1.0f) << m->name;  // faceted: unknown
   }
 }
 
