@@ -209,13 +209,20 @@ float probe_disk_density(Vec3 xo, const Frame& frame, const RgbProfile& profile,
   return sum;
 }
 
-float probe_pdf(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, Vec3 ni, const ProbeOptions& o,
-                int channel) {
-  Projected p = project(xo, frame, xi);
+namespace {
+// probe_pdf of the projected point p.
+float projected_pdf(const Frame& frame, const RgbProfile& profile, const Projected& p, Vec3 ni, const ProbeOptions& o,
+                    int channel) {
   if (!inside_sphere(p, probe_sphere_radius(profile, channel, o))) return 0;
   float pdf = 0;
   for_each_strategy(frame, profile, p, ni, o, channel, [&](int, int, int, float term) { pdf += term; });
   return pdf;
+}
+}  // namespace
+
+float probe_pdf(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, Vec3 ni, const ProbeOptions& o,
+                int channel) {
+  return projected_pdf(frame, profile, project(xo, frame, xi), ni, o, channel);
 }
 
 float probe_hit_weight(Vec3 xo, const Frame& frame, const RgbProfile& profile, const ProbeSegment& s, Vec3 xi, Vec3 ni,
@@ -240,9 +247,10 @@ float probe_hit_weight(Vec3 xo, const Frame& frame, const RgbProfile& profile, c
 float probe_all_channels_weight(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, Vec3 ni,
                                 const ProbeOptions& o) {
   DERMIS_CHECK(o.channels == ProbeChannels::each);
+  const Projected p = project(xo, frame, xi);
   double sum = 0;
   for (int c = 0; c < 3; ++c)
-    if (profile.active(c)) sum += probe_pdf(xo, frame, profile, xi, ni, o, c);
+    if (profile.active(c)) sum += projected_pdf(frame, profile, p, ni, o, c);
   double w = sum > 0 ? 1 / sum : 0;
   return std::isfinite(w) ? float(w) : 0.0f;
 }
