@@ -88,14 +88,18 @@ float probe_sphere_radius(const RgbProfile& profile, int channel, const ProbeOpt
   return profile.rmax();
 }
 
-float normal_probability_at(const ProbeOptions& o, const RgbProfile& profile, float curvature) {
-  if (!o.adaptive_normal_probability || !(curvature >= 0)) return o.normal_probability;
+float profile_r75(const RgbProfile& profile) {
   float r75 = 0;
   for (int c = 0; c < 3; ++c) {
     if (!profile.active(c)) continue;
     const ChannelProfile& ch = profile.channels[c];
     r75 = std::max(r75, ch.lobes[ch.widest()].lobe.sample_radius(0.75f));
   }
+  return r75;
+}
+
+float normal_probability_at(const ProbeOptions& o, float r75, float curvature) {
+  if (!o.adaptive_normal_probability || !(curvature >= 0)) return o.normal_probability;
   float turn = curvature * r75;
   float pt = std::clamp(std::isfinite(turn) ? turn : 0.5f, 1.0f / 12, 0.5f);
   return 1 - pt;

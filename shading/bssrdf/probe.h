@@ -107,7 +107,11 @@ struct ProbeOptions {
 /// 5.7 standard errors at 64 spp (its tail not yet sampled), with 1/12 it is not. Any p_n in (0, 1) is unbiased as long as the
 /// probes of a shading point and their weights use the same one.
 /// A negative curvature (unknown: a mesh without normals) gives o.normal_probability too.
-float normal_probability_at(const ProbeOptions& o, const RgbProfile& profile, float curvature);
+/// `r75` is profile_r75 of the profile at the point.
+float normal_probability_at(const ProbeOptions& o, float r75, float curvature);
+/// The radius that holds 3/4 of the widest active channel's widest lobe (length): the
+/// profile's scale for normal_probability_at.
+float profile_r75(const RgbProfile& profile);
 
 /// Axis indices of the shading frame: 0 = s (King et al.'s u), 1 = t (v), 2 = n.
 inline Vec3 frame_axis(const Frame& f, int axis) { return axis == 0 ? f.s : (axis == 1 ? f.t : f.n); }

@@ -32,9 +32,15 @@ void Material::finalize() {
   constant_exit_norm_ = 0;
   if (kind == MaterialKind::subsurface && subsurface.coat && subsurface.coat_roughness.is_constant())
     constant_exit_norm_ = coat_exit_normalization(subsurface_coat({}));
-  if (kind == MaterialKind::subsurface && albedo.is_constant() && subsurface.scale.is_constant())
+  if (kind == MaterialKind::subsurface && albedo.is_constant() && subsurface.scale.is_constant()) {
     constant_profile_ = subsurface.profile.build(shape_albedo(clamp_albedo(albedo.value), subsurface.albedo_blur),
                                                  subsurface.scale.value);
+    constant_r75_ = profile_r75(*constant_profile_);
+  }
+}
+
+float Material::profile_r75_of(const RgbProfile& profile) const {
+  return constant_profile_ ? constant_r75_ : profile_r75(profile);
 }
 
 Rgb Material::albedo_at(const TextureContext& ctx) const { return clamp_albedo(albedo.eval(ctx)); }

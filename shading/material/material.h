@@ -91,6 +91,8 @@ struct Material {
   /// albedo_blur = 1 every channel with a lobe is active, since the probe hits' albedo alone
   /// decides the colour.
   RgbProfile profile_at(const TextureContext& ctx, Rgb albedo) const;
+  /// profile_r75 of `profile`, the profile_at of a point: cached with the constant profile.
+  float profile_r75_of(const RgbProfile& profile) const;
   /// The albedo the subsurface estimator applies between xo (albedo a_o) and a probe hit
   /// (a_i): a_o^(1 - b) a_i^b per channel.
   Rgb blended_albedo(Rgb a_o, Rgb a_i) const;
@@ -106,6 +108,7 @@ struct Material {
 
  private:
   std::optional<RgbProfile> constant_profile_;
+  float constant_r75_ = 0;  ///< profile_r75 of constant_profile_
   float constant_exit_norm_ = 0;  ///< cached coat_exit_normalization (0: not cached)
 };
 

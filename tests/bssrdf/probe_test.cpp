@@ -95,7 +95,7 @@ TEST(SampleProbe, AdaptiveNormalProbabilityFollowsTheCurvatureAtTheProfilesScale
   RgbProfile p = test::three_lobe_profile();
   ProbeOptions fixed;
   fixed.normal_probability = 0.6f;
-  EXPECT_EQ(normal_probability_at(fixed, p, 100.0f), 0.6f);  // not adaptive: the option itself
+  EXPECT_EQ(normal_probability_at(fixed, profile_r75(p), 100.0f), 0.6f);  // not adaptive: the option itself
   ProbeOptions o;
   o.adaptive_normal_probability = true;
   float r75 = 0;
@@ -105,12 +105,13 @@ TEST(SampleProbe, AdaptiveNormalProbabilityFollowsTheCurvatureAtTheProfilesScale
     r75 = std::max(r75, widest.sample_radius(0.75f));
     EXPECT_NEAR(widest.cdf(widest.sample_radius(0.75f)), 0.75, 1e-3);
   }
-  EXPECT_FLOAT_EQ(normal_probability_at(o, p, 0), 11.0f / 12);            // flat
-  EXPECT_FLOAT_EQ(normal_probability_at(o, p, 0.5f / r75), 0.5f);         // half a radian across r75
-  EXPECT_FLOAT_EQ(normal_probability_at(o, p, 100 / r75), 0.5f);          // never below the seed's 1/2
-  EXPECT_NEAR(normal_probability_at(o, p, 0.25f / r75), 0.75f, 1e-5f);    // in between: 1 - curvature r75
-  EXPECT_FLOAT_EQ(normal_probability_at(o, p, std::numeric_limits<float>::infinity()), 0.5f);
-  EXPECT_EQ(normal_probability_at(o, p, -1), o.normal_probability);  // unknown (no normals): the number
+  EXPECT_EQ(profile_r75(p), r75);
+  EXPECT_FLOAT_EQ(normal_probability_at(o, r75, 0), 11.0f / 12);            // flat
+  EXPECT_FLOAT_EQ(normal_probability_at(o, r75, 0.5f / r75), 0.5f);         // half a radian across r75
+  EXPECT_FLOAT_EQ(normal_probability_at(o, r75, 100 / r75), 0.5f);          // never below the seed's 1/2
+  EXPECT_NEAR(normal_probability_at(o, r75, 0.25f / r75), 0.75f, 1e-5f);    // in between: 1 - curvature r75
+  EXPECT_FLOAT_EQ(normal_probability_at(o, r75, std::numeric_limits<float>::infinity()), 0.5f);
+  EXPECT_EQ(normal_probability_at(o, r75, -1), o.normal_probability);  // unknown (no normals): the number
 }
 
 TEST(SampleProbe, OneNumberIsReusedForAxisChannelLobeAndRadius) {
