@@ -27,6 +27,51 @@ struct Dim1Tables {
 };
 const Dim1Tables kDim1;
 
+/// Dimensions 0-5 of Sobol's sequence: the generator matrices' columns from each dimension's
+/// primitive polynomial (degree s, inner coefficients a as bits, most significant first) and
+/// initial direction numbers m_1..m_s (S. Joe and F. Y. Kuo, "Constructing Sobol sequences
+/// with better two-dimensional projections", SIAM J. Sci. Comput. 2008: dimensions 2-6 of
+/// their table, dimension 1 being van der Corput's), applied a byte at a time in the bit-
+/// reversed domain as Dim1Tables does.
+struct SobolTables {
+  uint32_t v[6][32];
+  uint32_t rt[6][4][256];
+  SobolTables() {
+    struct Poly {
+      int s;
+      uint32_t a;
+      uint32_t m[4];
+    };
+    const Poly polys[5] = {{1, 0, {1}}, {2, 1, {1, 3}}, {3, 1, {1, 3, 1}}, {3, 2, {1, 1, 1}}, {4, 1, {1, 1, 3, 3}}};
+    for (int k = 0; k < 32; ++k) v[0][k] = 1u << (31 - k);
+    for (int d = 1; d < 6; ++d) {
+      const Poly& p = polys[d - 1];
+      uint64_t m[33] = {};
+      for (int i = 1; i <= p.s; ++i) m[i] = p.m[i - 1];
+      // m_i = 2 a_1 m_{i-1} ^ 4 a_2 m_{i-2} ^ ... ^ 2^s m_{i-s} ^ m_{i-s}
+      for (int i = p.s + 1; i <= 32; ++i) {
+        uint64_t x = m[i - p.s] ^ (m[i - p.s] << p.s);
+        for (int k = 1; k < p.s; ++k)
+          if ((p.a >> (p.s - 1 - k)) & 1u) x ^= m[i - k] << k;
+        m[i] = x;
+      }
+      for (int i = 1; i <= 32; ++i) v[d][i - 1] = uint32_t(m[i] << (32 - i));
+    }
+    for (int d = 0; d < 6; ++d)
+      for (int k = 0; k < 4; ++k)
+        for (int b = 0; b < 256; ++b) {
+          uint32_t r = 0;
+          for (int j = 0; j < 8; ++j)
+            if (b & (1 << j)) r ^= v[d][8 * k + j];
+          rt[d][k][b] = sobol_dim0(r);
+        }
+  }
+  uint32_t reversed(uint32_t d, uint32_t i) const {
+    return rt[d][0][i & 0xffu] ^ rt[d][1][(i >> 8) & 0xffu] ^ rt[d][2][(i >> 16) & 0xffu] ^ rt[d][3][i >> 24];
+  }
+};
+const SobolTables kSobol;
+
 /// Nested scramble in the bit-reversed domain (bit k flipped by a function of bits
 /// 0..k-1 only), keyed by an already well-mixed seed.
 inline uint32_t scramble_reversed(uint32_t x, uint32_t s) {
@@ -50,6 +95,8 @@ uint32_t sobol_dim1(uint32_t i) {
   // the previous one xor-ed with itself shifted right by one (tabulated by bytes above).
   return kDim1.t[0][i & 0xffu] ^ kDim1.t[1][(i >> 8) & 0xffu] ^ kDim1.t[2][(i >> 16) & 0xffu] ^ kDim1.t[3][i >> 24];
 }
+
+uint32_t sobol_dim(uint32_t d, uint32_t i) { return sobol_dim0(kSobol.reversed(d, i)); }
 
 uint32_t owen_scramble(uint32_t v, uint32_t seed) {
   // In bit-reversed order, an Owen scramble is any bijection in which bit k is flipped by
@@ -106,6 +153,28 @@ Vec2 Sampler::shifted_2d(uint32_t d, uint32_t k) const {
     // why no sample index in the key: the shift must be common to all of the pixel's
     // samples to keep their net a net.
     uint64_t h = hash_values(pixel_key_, d, k, 0x5a1f7u);
+    x ^= uint32_t(h);
+    y ^= uint32_t(h >> 32);
+  }
+  return {to_unit_float(x), to_unit_float(y)};
+}
+
+Vec2 Sampler::joint_2d(uint32_t d, uint32_t j, uint32_t k) const {
+  if (j == 0) return shifted_2d(d, k);
+  uint64_t local[2];
+  const uint64_t* key = local;
+  if (cache_ && d < PixelKeys::kMaxDims)
+    key = cache_->keys(d);
+  else
+    PixelKeys::compute(pixel_key_, d, local);
+  // The index shuffle of pair d (raw_2d), so that this pair and pair d are one point of
+  // the same net; the scrambles of dimensions 2j and 2j + 1 from keys of their own.
+  uint32_t idx = sobol_dim0(scramble_reversed(rev_index_, uint32_t(key[0])));
+  uint64_t s = mix64(key[1] + j);
+  uint32_t x = sobol_dim0(scramble_reversed(kSobol.reversed(2 * j, idx), uint32_t(s)));
+  uint32_t y = sobol_dim0(scramble_reversed(kSobol.reversed(2 * j + 1, idx), uint32_t(s >> 32)));
+  if (k != 0) {
+    uint64_t h = hash_values(pixel_key_, d, j, k, 0x10147u);
     x ^= uint32_t(h);
     y ^= uint32_t(h >> 32);
   }

@@ -23,6 +23,9 @@ inline uint32_t sobol_dim0(uint32_t i) {
 }
 /// Sobol' dimension 1 (primitive polynomial x + 1) of index i as a 32-bit fraction.
 uint32_t sobol_dim1(uint32_t i);
+/// Sobol' dimension d (0 to 5) of index i as a 32-bit fraction (Joe and Kuo's primitive
+/// polynomials and initial direction numbers for the first six dimensions).
+uint32_t sobol_dim(uint32_t d, uint32_t i);
 /// Nested uniform (Owen) scramble of a 32-bit fraction keyed by `seed`: each bit is
 /// flipped by a hash of the bits above it.
 uint32_t owen_scramble(uint32_t v, uint32_t seed);
@@ -69,6 +72,14 @@ class Sampler {
   /// pixel's samples (unlike extra_2d) while the copies differ from each other: for k uses of
   /// one decision per sample, e.g. the light sample of the k-th probe hit.
   Vec2 shifted_2d(uint32_t d, uint32_t k) const;
+  /// Pair j (0, 1 or 2) of a 6D Owen-scrambled Sobol' point whose first pair is pair d:
+  /// j = 0 is shifted_2d(d, k) itself, j = 1 and 2 are Sobol' dimensions 2-3 and 4-5 of
+  /// the same shuffled index, each dimension with its own scramble, shifted for k != 0 by a
+  /// key common to the pixel's samples as shifted_2d is. For decisions that multiply, e.g.
+  /// a subsurface probe and the light sample at its exit: pairs padded independently
+  /// stratify each decision alone, while their product's interaction converges as plain
+  /// Monte Carlo; as one 4D/6D net the interaction is stratified too.
+  Vec2 joint_2d(uint32_t d, uint32_t j, uint32_t k) const;
   uint32_t dimension() const { return dim_; }
 
  private:

@@ -5,6 +5,7 @@
 /// low-discrepancy dimensions whatever the earlier bounces drew. Decisions beyond one per
 /// pair (the k-th probe hit's light sample, the tangent probes of split axes) use digitally
 /// shifted copies of the same named pair, stratified over the pixel's samples as the pair is.
+/// Decisions whose values multiply use joint pairs instead (Sampler::joint_2d).
 
 #include <cstdint>
 
@@ -22,7 +23,11 @@ enum class BounceDim : uint32_t {
   light = 1,     ///< the light sample's position (first shaded probe hit: later hits use shifted copies)
   scatter = 2,   ///< the BSDF or exit-lobe direction
   roulette = 3,  ///< x: Russian roulette
-  probe = 4,     ///< the probe: x axis/channel/lobe/radius, y angle (split axes: shifted copies 1, 2)
+  probe = 4,     ///< the probe: x axis/channel/lobe/radius, y angle (split axes: shifted copies 1, 2);
+                 ///< its joint pairs 1 and 2 (BounceSampler::joint) are the exit's light samples
+                 ///< and continuation direction at a subsurface vertex, in place of `light` and
+                 ///< `scatter`: one 6D net, so that the product of a probe's hit weight and what
+                 ///< its exit receives is stratified, not only each factor
   pick = 5,      ///< x: which light (NEE); y: the probe hit kept by `probe_hits: one`
   count
 };
@@ -43,6 +48,8 @@ class BounceSampler {
   /// The k-th digitally shifted copy of the pair of dimension `d` (Sampler::shifted_2d):
   /// low-discrepancy over the pixel's samples like get(d); k = 0 is get(d)'s pair.
   Vec2 shifted(BounceDim d, uint32_t k) const { return s_.shifted_2d(base_ + uint32_t(d), k); }
+  /// Pair j of the 6D net point whose first pair is shifted(d, k) (Sampler::joint_2d).
+  Vec2 joint(BounceDim d, uint32_t j, uint32_t k) const { return s_.joint_2d(base_ + uint32_t(d), j, k); }
 
  private:
   Sampler& s_;

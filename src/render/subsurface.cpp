@@ -245,8 +245,12 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   } else {
     for (size_t i = 0; i < hits.size(); ++i) shaded.push_back({i, 1.0f, hits[i].stream});
   }
-  // Next-event estimation at every shaded hit through its exit lobe.
-  Vec2 u_light0 = bs.get(BounceDim::light);
+  // Next-event estimation at every shaded hit through its exit lobe. The light pairs are the
+  // probe pair's joint partners (one 4D net with it): the estimate multiplies a hit weight
+  // that the probe numbers decide by a light sample, and with independently padded pairs
+  // that product's interaction converged as plain Monte Carlo (measured on bench/cycles'
+  // head: object RMSE at 256 spp -6 %, the same with the continuation below).
+  Vec2 u_light0 = bs.joint(BounceDim::probe, 1, 0);
   // why kept: the hit the path continues from is one of these; its bumped frame (a bump
   // lookup) is not computed twice.
   static thread_local std::vector<Frame> frames;
@@ -258,7 +262,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     // stratified over the pixel's samples as the first hit's (hashed numbers were not),
     // one copy per (probe, place along it): ProbeHit::stream. One chosen hit: the plain pair.
     const uint32_t k = sh.stream;
-    Vec2 u_light = k == 0 ? u_light0 : bs.shifted(BounceDim::light, k);
+    Vec2 u_light = k == 0 ? u_light0 : bs.joint(BounceDim::probe, 1, k);
     float u_light_pick = k == 0 ? u_pick.x : bs.shifted(BounceDim::pick, k).x;
     if (h.weight.is_black()) continue;
     std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());
@@ -288,7 +292,8 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   for (size_t q = 0; q < shaded.size() && !have_frame; ++q)
     if (shaded[q].i == j) fj = frames[q], have_frame = true;
   if (!have_frame) fj = exit_frame(hj);
-  Vec3 wi = square_to_cosine_hemisphere(bs.get(BounceDim::scatter));
+  // The continuation's direction: the probe's third joint pair (see the light pairs above).
+  Vec3 wi = square_to_cosine_hemisphere(bs.joint(BounceDim::probe, 2, 0));
   if (wi.z <= 0) return out;
   out.next = true;
   out.p = hj.sp.p_offset;

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <map>
 #include <set>
 #include <vector>
 
@@ -22,6 +24,63 @@ bool is_02_stratified(const std::vector<Vec2>& pts, int m) {
     }
   }
   return true;
+}
+
+// A (t,m,s)-net in base 2: for N = 2^m points in [0,1)^s, every elementary box of volume
+// 2^(t-m) (2^a_1 by ... by 2^a_s cells with a_1 + ... + a_s = m - t) holds exactly 2^t points.
+bool is_net(const std::vector<std::vector<float>>& pts, int m, int t) {
+  const int s = int(pts.front().size());
+  std::vector<int> a(size_t(s), 0);
+  // every composition of m - t into s parts
+  std::function<bool(int, int)> rec = [&](int j, int left) -> bool {
+    if (j == s - 1) {
+      a[size_t(j)] = left;
+      std::map<std::vector<int>, int> count;
+      for (const auto& p : pts) {
+        std::vector<int> cell(static_cast<size_t>(s));
+        for (int q = 0; q < s; ++q) cell[size_t(q)] = std::min(int(p[size_t(q)] * float(1 << a[size_t(q)])), (1 << a[size_t(q)]) - 1);
+        ++count[cell];
+      }
+      for (const auto& [cell, c] : count)
+        if (c != (1 << t)) return false;
+      return int(count.size()) == (1 << (m - t));
+    }
+    for (int v = 0; v <= left; ++v) {
+      a[size_t(j)] = v;
+      if (!rec(j + 1, left - v)) return false;
+    }
+    return true;
+  };
+  return rec(0, m - t);
+}
+
+TEST(Sobol, FirstSixDimensionsAreNetsWithinSobolsBound) {
+  // Sobol's bound: the first s dimensions form a (t,s)-sequence with t the sum of the
+  // degrees of their primitive polynomials less one each (x for van der Corput, x + 1,
+  // x^2 + x + 1, x^3 + x + 1, x^3 + x^2 + 1, x^4 + x + 1): 0, 0, 1, 2, 2, 3. Wrong direction
+  // numbers (an even m_i, a polynomial that is not primitive) break it.
+  for (uint32_t i = 0; i < 300; ++i) ASSERT_EQ(sobol_dim(1, i), sobol_dim1(i)) << i;
+  for (uint32_t i = 0; i < 300; ++i) ASSERT_EQ(sobol_dim(0, i), sobol_dim0(i)) << i;
+  const int t_of[6] = {0, 0, 1, 2, 2, 3};
+  for (int m : {4, 6, 8, 10}) {
+    for (int d = 0; d < 6; ++d) {  // each dimension alone: one point per 1/2^m
+      std::vector<std::vector<float>> pts;
+      for (uint32_t i = 0; i < (1u << m); ++i) pts.push_back({to_unit_float(sobol_dim(uint32_t(d), i))});
+      EXPECT_TRUE(is_net(pts, m, 0)) << "m=" << m << " d=" << d;
+    }
+    for (int s : {2, 4, 6}) {
+      int t = 0;
+      for (int d = 0; d < s; ++d) t += t_of[d];
+      if (t >= m) continue;  // t = m says nothing
+      std::vector<std::vector<float>> pts;
+      for (uint32_t i = 0; i < (1u << m); ++i) {
+        std::vector<float> p;
+        for (int d = 0; d < s; ++d) p.push_back(to_unit_float(sobol_dim(uint32_t(d), i)));
+        pts.push_back(p);
+      }
+      EXPECT_TRUE(is_net(pts, m, t)) << "m=" << m << " s=" << s << " t=" << t;
+    }
+  }
 }
 
 TEST(Sobol, UnscrambledDimensionsAreZeroTwo) {
@@ -96,6 +155,106 @@ TEST(Sampler, ShiftedCopiesAreUniform) {
     EXPECT_NEAR(mx.variance(), 1.0 / 12, 0.01) << k;
     EXPECT_NEAR(mxy.mean, 0, 4 * mxy.std_error()) << k;
   }
+}
+
+TEST(Sampler, JointPairsAreOneNetWithTheirFirstPair) {
+  // Pairs 0 and 1 of joint_2d are Sobol' dimensions 0-3 of one shuffled index, each
+  // dimension Owen-scrambled: over a pixel's first 2^m samples a (3,m,4)-net (scrambling and
+  // the index shuffle keep the net), with or without the pixel's digital shift (k). Two
+  // independently padded pairs are not.
+  for (int m : {6, 8, 10}) {
+    for (int px : {0, 17}) {
+      for (uint32_t k : {0u, 5u}) {
+        std::vector<std::vector<float>> joint, padded, third;
+        std::vector<Vec2> second;
+        for (uint32_t i = 0; i < (1u << m); ++i) {
+          Sampler s(42, px, 3, i);
+          Vec2 a = s.joint_2d(7, 0, k), b = s.joint_2d(7, 1, k), c = s.joint_2d(7, 2, k);
+          Vec2 sk = s.shifted_2d(7, k);
+          ASSERT_EQ(a.x, sk.x);  // pair 0 is the shifted pair itself
+          ASSERT_EQ(a.y, sk.y);
+          joint.push_back({a.x, a.y, b.x, b.y});
+          third.push_back({a.x, a.y, b.x, b.y, c.x, c.y});
+          second.push_back(b);
+          s.set_dimension(8);
+          Vec2 p = s.next_2d();
+          padded.push_back({a.x, a.y, p.x, p.y});
+        }
+        EXPECT_TRUE(is_net(joint, m, 3)) << "m=" << m << " px=" << px << " k=" << k;
+        EXPECT_FALSE(is_net(padded, m, 3)) << "m=" << m << " px=" << px << " k=" << k;
+        if (m == 10) EXPECT_TRUE(is_net(third, m, 8)) << "px=" << px << " k=" << k;  // Sobol's bound for six
+        // The second pair alone: Sobol' dimensions 2-3 are a (3,m,2)-net (degrees 2 and 3).
+        std::vector<std::vector<float>> sec;
+        for (const Vec2& v : second) sec.push_back({v.x, v.y});
+        EXPECT_TRUE(is_net(sec, m, 3)) << "m=" << m;
+      }
+    }
+  }
+}
+
+TEST(Sampler, JointPairsAreUniform) {
+  // Mean, variance and correlation of the second and third pairs over many pixels at one
+  // sample index, within 4 standard errors.
+  for (uint32_t j : {1u, 2u}) {
+    for (uint32_t k : {0u, 3u}) {
+      test::MeanVar mx, my, mxy, mx0;
+      for (int p = 0; p < 20000; ++p) {
+        Sampler s(7, p % 200, p / 200, 5);
+        Vec2 v = s.joint_2d(11, j, k), v0 = s.joint_2d(11, 0, k);
+        mx.add(v.x);
+        my.add(v.y);
+        mxy.add((v.x - 0.5) * (v.y - 0.5));
+        mx0.add((v.x - 0.5) * (v0.x - 0.5));
+      }
+      EXPECT_NEAR(mx.mean, 0.5, 4 * mx.std_error()) << j << " " << k;
+      EXPECT_NEAR(my.mean, 0.5, 4 * my.std_error()) << j << " " << k;
+      EXPECT_NEAR(mx.variance(), 1.0 / 12, 0.01) << j << " " << k;
+      EXPECT_NEAR(mxy.mean, 0, 4 * mxy.std_error()) << j << " " << k;
+      EXPECT_NEAR(mx0.mean, 0, 4 * mx0.std_error()) << j << " " << k;
+    }
+  }
+}
+
+TEST(Sampler, JointPairsStratifyAProductThatPaddedPairsDoNot) {
+  // The reason for joint pairs: a product of a step in one pair (a probe's channel weight)
+  // and a disk indicator in the other (a light sample's visibility). Padded pairs leave the
+  // product's interaction at the Monte Carlo rate; as one net it is stratified too. Squared
+  // errors of the 256-sample mean over 600 pixels, compared with their standard errors.
+  auto f = [](Vec2 a, Vec2 b) {
+    double w = (a.x < 1.0 / 3 ? 2.6 : 0.2) * (0.8 + 0.4 * a.y);
+    double d = ((b.x - 0.3) * (b.x - 0.3) + (b.y - 0.6) * (b.y - 0.6) < 0.2 ? 1.0 : 0.3) * (1 + 0.3 * b.x);
+    return w * d;
+  };
+  // The exact mean: E[w] E[d] (the pairs are independent uniform in either case).
+  const double ew = (2.6 / 3 + 0.2 * 2 / 3) * 1.0;
+  // E[d] by a fine grid (the disk of radius sqrt(0.2) about (0.3, 0.6) clipped to the square)
+  double ed = 0;
+  const int g = 2000;
+  for (int i = 0; i < g; ++i)
+    for (int jj = 0; jj < g; ++jj) {
+      double x = (i + 0.5) / g, y = (jj + 0.5) / g;
+      ed += ((x - 0.3) * (x - 0.3) + (y - 0.6) * (y - 0.6) < 0.2 ? 1.0 : 0.3) * (1 + 0.3 * x);
+    }
+  ed /= double(g) * g;
+  const double exact = ew * ed;
+  test::MeanVar se_joint, se_padded;
+  for (int p = 0; p < 600; ++p) {
+    PixelKeys keys(9, p, 1);
+    double sj = 0, sp = 0;
+    for (uint32_t i = 0; i < 256; ++i) {
+      Sampler s(keys, i);
+      Vec2 a = s.joint_2d(4, 0, 0);
+      sj += f(a, s.joint_2d(4, 1, 0));
+      s.set_dimension(5);
+      sp += f(a, s.next_2d());
+    }
+    se_joint.add((sj / 256 - exact) * (sj / 256 - exact));
+    se_padded.add((sp / 256 - exact) * (sp / 256 - exact));
+  }
+  // Padded: the interaction alone is Var(w) Var(d) / 256 (plain Monte Carlo): its MSE sits
+  // near that; joint: well below half of the padded MSE, beyond 4 standard errors of both.
+  EXPECT_LT(se_joint.mean + 4 * se_joint.std_error(), 0.5 * (se_padded.mean - 4 * se_padded.std_error()))
+      << "joint " << se_joint.mean << " padded " << se_padded.mean;
 }
 
 TEST(Sampler, PrecomputedPixelKeysGiveTheSameValues) {
