@@ -79,7 +79,27 @@ void for_each_strategy(const Frame& frame, const RgbProfile& profile, const Proj
 
 float channel_probability(const RgbProfile& profile, int c) {
   if (!profile.active(c)) return 0;
-  return 1.0f / float(profile.active_count());
+  float sum = 0;
+  bool valid = true;
+  for (int k = 0; k < 3; ++k) {
+    if (!profile.active(k)) continue;
+    float w = profile.channel_weight[k];
+    valid = valid && w > 0 && std::isfinite(w);
+    sum += w;
+  }
+  // why uniform otherwise: every active channel needs probes of its own (another channel's
+  // sphere may not reach where its profile does), so none may have a zero weight.
+  if (!valid || !(sum > 0) || !std::isfinite(sum)) return 1.0f / float(profile.active_count());
+  return profile.channel_weight[c] / sum;
+}
+
+Rgb spread_channel_weights(const RgbProfile& profile) {
+  float widest = profile.rmax();
+  Rgb w;
+  if (!(widest > 0)) return w;
+  for (int c = 0; c < 3; ++c)
+    if (profile.active(c)) w[c] = std::pow(std::max(profile.channels[c].rmax(), 1e-30f) / widest, 0.4f);
+  return w;
 }
 
 float probe_sphere_radius(const RgbProfile& profile, int channel, const ProbeOptions& o) {
@@ -149,12 +169,22 @@ std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, cons
     if (channel < 0 || channel > 2 || !profile.active(channel)) return std::nullopt;
     seg.channel = channel;
   } else {
-    // Channel: uniform over the active ones, reusing u.
+    // Channel: by channel_probability, reusing u.
     DERMIS_CHECK(channel < 0);
-    int pick = std::min(int(u * active), active - 1);
-    u = rescale(u, double(pick) / active, 1.0 / active);
-    for (int c = 0, seen = 0; c < 3; ++c)
-      if (profile.active(c) && seen++ == pick) seg.channel = c;
+    double lo = 0, sel_lo = 0, sel_p = 0;
+    seg.channel = -1;
+    for (int c = 0; c < 3; ++c) {
+      double pc = channel_probability(profile, c);
+      if (!(pc > 0)) continue;
+      // the last channel with a probability takes what rounding leaves above the sum
+      seg.channel = c;
+      sel_lo = lo;
+      sel_p = pc;
+      if (u < lo + pc) break;
+      lo += pc;
+    }
+    if (seg.channel < 0) return std::nullopt;
+    u = rescale(u, sel_lo, sel_p);
   }
 
   // Lobe: by weight (mis) or the widest, reusing u again.

@@ -54,7 +54,7 @@ enum class MisHeuristic { balance, power };
 /// material and the integrator.
 enum class ProbeHits { all, one };
 /// How the colour channels share the probes. `mis` (King et al.): one probe per sample, its
-/// channel chosen uniformly among the active ones, every hit weighted for all channels by
+/// channel chosen among the active ones (uniformly in the seed; ChannelWeights), every hit weighted for all channels by
 /// MIS over the channels' profiles, in the one sphere of RgbProfile::rmax(). `each` goes
 /// beyond the seed: one probe per active channel per sample, each channel estimated from its
 /// own probe's hits only (MIS over the axes and that channel's lobes), in that channel's own
@@ -63,6 +63,17 @@ enum class ProbeHits { all, one };
 /// by R_c(r) / mean_c' R_c'(r), 0 to 3 times the ideal when the radii differ; the price is
 /// a probe and an exit light sample per channel.
 enum class ProbeChannels { mis, each };
+/// With `mis` channels, how often each active channel is chosen for the probe:
+/// `uniform` (King et al.), or `spread`: in proportion to rmax_c^0.4 (spread_channel_weights),
+/// more probes for the wider profiles. Why: a wide channel's estimate varies over more of the
+/// surface and its light (the probe's 1/cos factors on curved ground, the exit's lighting
+/// across the disk), and in stratified sampling the error falls fastest with probes in
+/// proportion to each channel's standard deviation (Neyman's allocation). On bench/cycles'
+/// head (skin radii 1 : 0.2 : 0.1) the per-channel variances of the 256-sample mean at fixed
+/// points, 0.0100 / 0.0017 / 0.0022 with uniform choice, put that allocation at 0.53 / 0.22 /
+/// 0.25; rmax^0.4 gives 0.52 / 0.27 / 0.21 and the variance of the 256-sample mean fell by
+/// 30-35 % (three seeds; bench/cycles/RESULTS.md step 9). Equal radii give equal weights.
+enum class ChannelWeights { uniform, spread };
 
 struct ProbeOptions {
   ProbeAxes axes = ProbeAxes::mis;
@@ -70,6 +81,9 @@ struct ProbeOptions {
   MisHeuristic heuristic = MisHeuristic::balance;
   ProbeHits hits = ProbeHits::all;
   ProbeChannels channels = ProbeChannels::mis;
+  /// `mis` channels only (`each` takes every channel); applied where the material builds its
+  /// profiles (Material::profile_at), which then carry the weights (RgbProfile::channel_weight).
+  ChannelWeights channel_weights = ChannelWeights::uniform;
   /// `mis` only: probability of the normal axis; the two tangents share the rest equally.
   /// King et al.'s 1/2 (u 1/4, v 1/4, n 1/2) here; in (0, 1). Materials default to
   /// kMaterialNormalProbability instead (SubsurfaceDesc).
@@ -128,10 +142,14 @@ inline float axis_probability(int axis, ProbeAxes axes) {
   o.axes = axes;
   return axis_probability(axis, o);
 }
-/// Probability of choosing channel c: uniform over the active channels (albedo > 0),
-/// 0 for the others. Why uniform rather than by albedo: a dark channel still needs its
-/// own radius sampled, and its variance is not smaller for having a low albedo.
+/// Probability of choosing channel c: its RgbProfile::channel_weight over those of the
+/// active channels (albedo > 0; uniform where a weight is not positive), 0 for the others.
+/// Why not by albedo: a dark channel still needs its own radius sampled, and its variance
+/// is not smaller for having a low albedo.
 float channel_probability(const RgbProfile& profile, int c);
+/// The `spread` channel weights of `profile`: rmax_c^0.4 of each active channel relative to
+/// the widest (ChannelWeights), 0 for the inactive ones.
+Rgb spread_channel_weights(const RgbProfile& profile);
 /// The radius of the sphere that bounds the probes of `channel`: RgbProfile::rmax() with
 /// `mis` channels (one sphere for all), the channel's own ChannelProfile::rmax() with `each`.
 float probe_sphere_radius(const RgbProfile& profile, int channel, const ProbeOptions& options);

@@ -122,6 +122,10 @@ struct ChannelProfile {
 struct RgbProfile {
   std::array<ChannelProfile, 3> channels;
   Rgb albedo;
+  /// Relative probabilities of choosing each active channel for a probe (channel_probability
+  /// normalizes them over the active channels); equal unless set (Material sets the
+  /// variance-minimizing ones of its profile: channel_selection_weights).
+  Rgb channel_weight{1, 1, 1};
 
   /// albedo[c] * channels[c].eval(r) for each channel (1/length^2).
   Rgb eval(float r) const;

@@ -149,11 +149,12 @@ struct SubsurfaceDesc {
   bool coat = false;         ///< GGX dielectric coat on top
   Param<float> coat_roughness{0.3f};
   BoundaryKind boundary = BoundaryKind::fresnel;
-  /// probe_axes, probe_hits, probe_channels, lobe_sampling, mis, probe_normal_probability
-  /// The material's defaults differ from the seed's: p_n from the curvature (3/4 where a
-  /// number is asked for) and the power heuristic (ProbeOptions::kMaterialNormalProbability,
+  /// probe_axes, probe_hits, probe_channels, probe_channel_weights, lobe_sampling, mis,
+  /// probe_normal_probability. The material's defaults differ from the seed's: p_n from the
+  /// curvature (3/4 where a number is asked for), channels by spread and the power heuristic (ProbeOptions::kMaterialNormalProbability,
   /// kMaterialHeuristic, adaptive_normal_probability).
   ProbeOptions options{.heuristic = ProbeOptions::kMaterialHeuristic,
+                       .channel_weights = ChannelWeights::spread,
                        .normal_probability = ProbeOptions::kMaterialNormalProbability,
                        .adaptive_normal_probability = true};
   int diffuse_depth = 4;     ///< bounces after which the BSSRDF becomes a diffuse lobe

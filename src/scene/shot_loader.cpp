@@ -47,7 +47,7 @@ const std::vector<std::string> kSubsurfaceKeys = {
     "type",       "albedo",     "radius",        "scale",     "profile",           "ior",
     "coat",       "boundary",   "probe_axes",    "probe_hits", "lobe_sampling",    "mis",
     "diffuse_depth", "sss_set", "albedo_blur",   "bump",      "bump_scale",        "probe_normal_probability",
-    "estimator",  "reference_samples", "probe_channels"};
+    "estimator",  "reference_samples", "probe_channels", "probe_channel_weights"};
 const std::vector<std::string> kTextureKeys = {"texture", "colorspace", "wrap"};
 const std::vector<std::string> kWrapModes = {"periodic", "clamp", "black", "mirror"};
 const std::vector<std::string> kObjectKeys = {"name",      "mesh",           "material", "transform",
@@ -795,6 +795,8 @@ void ShotParser::parse_subsurface(const Json& j, const std::string& p, MaterialD
   choice("probe_hits", {"all", "one"}, "probe_hits", [&](int t) { ss.options.hits = ProbeHits(t); });
   choice("probe_channels", {"mis", "each"}, "probe_channels",
          [&](int t) { ss.options.channels = ProbeChannels(t); });
+  choice("probe_channel_weights", {"spread", "uniform"}, "probe_channel_weights",
+         [&](int t) { ss.options.channel_weights = t == 0 ? ChannelWeights::spread : ChannelWeights::uniform; });
   opt(j, p, "probe_normal_probability", [&](const Json& v, const std::string& k) {
     if (v.is_string() && v.get<std::string>() == "auto") {
       ss.options.adaptive_normal_probability = true;

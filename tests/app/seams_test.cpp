@@ -330,7 +330,9 @@ TEST(Seams, CubeOfSixFacesBothWays) {
   EXPECT_EQ(measured, 3) << joined.out;  // the edges between the three faces in view
   EXPECT_EQ(joined.code, 0) << joined.out << joined.err;
 
-  CliResult split = run("seams " + write_cube_shot(s.dir, false).string() + " --quiet", s.dir);
+  // why 48 spp: the power asked of the split cube (|z| > 6 on every seam in view) had a thin
+  // margin at the shot's 24 (z -4.7 to -12 over seeds 3-6 with spread channel weights).
+  CliResult split = run("seams " + write_cube_shot(s.dir, false).string() + " --spp 48 --quiet", s.dir);
   EXPECT_EQ(split.code, 3) << split.out << split.err;
   std::vector<Row> rs = rows_of(split.out);
   ASSERT_EQ(rs.size(), 12u) << split.out;

@@ -144,6 +144,58 @@ TEST(SampleProbe, OneNumberIsReusedForAxisChannelLobeAndRadius) {
   EXPECT_EQ(probe_pdf(Vec3(0), f, black, Vec3(0.1f, 0, 0), Vec3(0, 0, 1)), 0.0f);
 }
 
+TEST(SampleProbe, ChannelWeightsSetTheChannelFrequencies) {
+  // u1 swept evenly with normal axes: each channel takes exactly its channel_probability of
+  // the sweep (to the sweep's resolution), with uniform weights and with spread ones.
+  RgbProfile p = test::three_lobe_profile();
+  ProbeOptions normal;
+  normal.axes = ProbeAxes::normal;
+  Frame f;
+  for (Rgb w : {Rgb(1, 1, 1), spread_channel_weights(p), Rgb(4, 1, 0.5f)}) {
+    p.channel_weight = w;
+    float sum = 0;
+    for (int c = 0; c < 3; ++c) sum += channel_probability(p, c);
+    EXPECT_NEAR(sum, 1.0f, 1e-6f);
+    const int n = 100000;
+    int count[3] = {0, 0, 0};
+    for (int i = 0; i < n; ++i) {
+      auto seg = sample_probe(Vec3(0), f, p, (float(i) + 0.5f) / n, 0.5f, normal);
+      if (seg) ++count[seg->channel];
+    }
+    int total = count[0] + count[1] + count[2];
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(double(count[c]) / total, channel_probability(p, c), 2.0 / n) << "channel " << c;
+  }
+}
+
+TEST(ChannelWeights, SpreadFollowsTheRadiiAndFallsBackToUniform) {
+  // Skin-like radii 1 : 0.2 : 0.1 (one Burley lobe each): weights (rmax_c / rmax)^0.4.
+  RgbProfile skin = make_burley_profile(Rgb(0.8f), Rgb(1.0f, 0.2f, 0.1f), 1.0f);
+  Rgb w = spread_channel_weights(skin);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(w[c], std::pow(skin.channels[c].rmax() / skin.rmax(), 0.4f), 1e-5f) << c;
+  EXPECT_FLOAT_EQ(w[0], 1.0f);
+  skin.channel_weight = w;
+  EXPECT_GT(channel_probability(skin, 0), 0.5f);  // about 0.52 / 0.27 / 0.21
+  EXPECT_LT(channel_probability(skin, 2), channel_probability(skin, 1));
+  // Equal radii: equal weights, uniform probabilities.
+  RgbProfile grey = make_burley_profile(Rgb(0.8f), Rgb(0.5f), 1.0f);
+  grey.channel_weight = spread_channel_weights(grey);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(channel_probability(grey, c), 1.0f / 3, 1e-6f);
+  // An inactive channel: weight and probability 0, the others renormalized.
+  RgbProfile two = make_burley_profile(Rgb(0.8f, 0.0f, 0.8f), Rgb(1.0f, 0.2f, 0.1f), 1.0f);
+  two.channel_weight = spread_channel_weights(two);
+  EXPECT_EQ(two.channel_weight[1], 0.0f);
+  EXPECT_EQ(channel_probability(two, 1), 0.0f);
+  EXPECT_NEAR(channel_probability(two, 0) + channel_probability(two, 2), 1.0f, 1e-6f);
+  // A zero or non-finite weight of an active channel would starve it: uniform instead.
+  for (float bad : {0.0f, -1.0f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()}) {
+    RgbProfile q = skin;
+    q.channel_weight = Rgb(1, bad, 1);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(channel_probability(q, c), 1.0f / 3, 1e-6f) << bad;
+  }
+}
+
 TEST(SampleProbe, WidestSamplesOnlyTheWidestLobe) {
   RgbProfile p = test::three_lobe_profile();
   ProbeOptions o;
@@ -384,6 +436,32 @@ TEST_P(ProbeEstimators, AreaAndUnbiasedForOtherNormalProbabilities) {
       o.heuristic = h;
       std::string what = s.name + " p_n " + std::to_string(pn) + (h == MisHeuristic::power ? " power" : " balance");
       Estimates e = run_probes(s, p, o, 300000, seed++);
+      EXPECT_TRUE(agrees(e.area, area, 0)) << what << ": E[sum 1/pdf] against the area " << area;
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_TRUE(agrees(e.all[c], ref[c].mean, ref[c].std_error())) << what << " hits=all channel " << c;
+        EXPECT_TRUE(agrees(e.one[c], ref[c].mean, ref[c].std_error())) << what << " hits=one channel " << c;
+      }
+    }
+}
+
+TEST_P(ProbeEstimators, AreaAndUnbiasedWithChannelWeights) {
+  // Channels chosen by weight (spread, and a far-from-uniform one): the densities carry the
+  // same probabilities, so E[sum 1/pdf] is the area and every channel agrees with the reference.
+  RgbProfile p = test::three_lobe_profile();
+  float R = p.rmax();
+  Scene s = make_scene(GetParam(), R);
+  double area = s.shape->area_in_ball(s.xo, R);
+  std::array<MeanVar, 3> ref = reference(s, p, 1000000, 303);
+  uint64_t seed = 3000;
+  for (Rgb w : {spread_channel_weights(p), Rgb(4, 1, 0.5f)})
+    for (MisHeuristic h : {MisHeuristic::balance, MisHeuristic::power}) {
+      RgbProfile pw = p;
+      pw.channel_weight = w;
+      ProbeOptions o;
+      o.heuristic = h;
+      std::string what = s.name + " weights " + std::to_string(w.r) + "," + std::to_string(w.g) + "," +
+                         std::to_string(w.b) + (h == MisHeuristic::power ? " power" : " balance");
+      Estimates e = run_probes(s, pw, o, 300000, seed++);
       EXPECT_TRUE(agrees(e.area, area, 0)) << what << ": E[sum 1/pdf] against the area " << area;
       for (int c = 0; c < 3; ++c) {
         EXPECT_TRUE(agrees(e.all[c], ref[c].mean, ref[c].std_error())) << what << " hits=all channel " << c;

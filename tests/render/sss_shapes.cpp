@@ -186,6 +186,7 @@ std::unique_ptr<RenderScene> sss_shape_scene(SssShape shape, SssMotion motion, c
   md.subsurface.options.hits = v.hits;
   md.subsurface.options.channels = v.channels;
   md.subsurface.options.adaptive_normal_probability = v.adaptive_normal_probability;
+  md.subsurface.options.channel_weights = v.channel_weights;
   int mat = add_material(*s, md);
   SubsurfaceParams& p = s->materials[size_t(mat)].subsurface;
   p.estimator = v.estimator;

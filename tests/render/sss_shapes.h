@@ -27,6 +27,7 @@ struct SssVariant {
   ProbeHits hits = ProbeHits::all;
   ProbeChannels channels = ProbeChannels::mis;
   bool adaptive_normal_probability = false;
+  ChannelWeights channel_weights = ChannelWeights::spread;
   int reference_samples = 32;
   bool radial_disk_weight = false;   ///< the negative control (Cycles' radial weights)
   bool reference_area_only = false;  ///< reference triangles by area alone
@@ -34,14 +35,16 @@ struct SssVariant {
 
 /// The probe estimator's options compared with the reference: every axis strategy with all
 /// hits shaded and with one chosen, a probe per channel (`each`) with each axis strategy and
-/// with one hit chosen, and p_n from the curvature (`auto`) (the render tests and the bench
-/// run the same list).
+/// with one hit chosen, p_n from the curvature (`auto`), and channels chosen uniformly (the
+/// seed's) besides by spread (the material default, every other case) (the render tests and
+/// the bench run the same list).
 struct ProbeOptionCase {
   const char* name;
   ProbeAxes axes;
   ProbeHits hits;
   ProbeChannels channels = ProbeChannels::mis;
   bool adaptive_normal_probability = false;  ///< probe_normal_probability "auto"
+  ChannelWeights channel_weights = ChannelWeights::spread;  ///< the material default
 };
 inline constexpr ProbeOptionCase kProbeOptionCases[] = {
     {"mis/all", ProbeAxes::mis, ProbeHits::all},
@@ -53,7 +56,8 @@ inline constexpr ProbeOptionCase kProbeOptionCases[] = {
     {"mis/all/each", ProbeAxes::mis, ProbeHits::all, ProbeChannels::each},
     {"mis/one/each", ProbeAxes::mis, ProbeHits::one, ProbeChannels::each},
     {"split/all/each", ProbeAxes::split, ProbeHits::all, ProbeChannels::each},
-    {"mis/all/auto", ProbeAxes::mis, ProbeHits::all, ProbeChannels::mis, true}};
+    {"mis/all/auto", ProbeAxes::mis, ProbeHits::all, ProbeChannels::mis, true},
+    {"mis/all/uniform", ProbeAxes::mis, ProbeHits::all, ProbeChannels::mis, false, ChannelWeights::uniform}};
 
 struct SssRender {
   int width = 20, height = 20, spp = 16;

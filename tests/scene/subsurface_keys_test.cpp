@@ -37,6 +37,9 @@ TEST(SubsurfaceKeys, DefaultsAndEveryKey) {
   EXPECT_EQ(sp.materials[0].subsurface.options.channels, ProbeChannels::mis);
   Shot ch = test::parse(with_material(R"({"type": "subsurface", "probe_channels": "each"})"));
   EXPECT_EQ(ch.materials[0].subsurface.options.channels, ProbeChannels::each);
+  EXPECT_EQ(sp.materials[0].subsurface.options.channel_weights, ChannelWeights::spread);  // the default
+  Shot cw = test::parse(with_material(R"({"type": "subsurface", "probe_channel_weights": "uniform"})"));
+  EXPECT_EQ(cw.materials[0].subsurface.options.channel_weights, ChannelWeights::uniform);
   Shot named = test::parse(with_material(R"({"type": "subsurface", "profile": "gaussian", "radius": [1, 0.4, 0.2]})"));
   ASSERT_EQ(named.materials[0].subsurface.lobes.size(), 1u);
   EXPECT_EQ(named.materials[0].subsurface.lobes[0].kind, LobeKind::gaussian);
@@ -96,6 +99,8 @@ TEST(SubsurfaceKeys, Errors) {
                      "/materials/skin/probe_normal_probability", "auto");
   test::expect_error(with_material(R"({"type": "subsurface", "probe_channels": "hero"})"),
                      "/materials/skin/probe_channels", "each");
+  test::expect_error(with_material(R"({"type": "subsurface", "probe_channel_weights": "albedo"})"),
+                     "/materials/skin/probe_channel_weights", "spread");
   test::expect_error(with_material(R"({"type": "subsurface", "roughness": 0.3})"), "/materials/skin/roughness",
                      "unknown key");
   test::expect_error(with_material(R"({"type": "subsurface", "profile": [{"type": "cubic"}]})"),
