@@ -1,6 +1,7 @@
 #include "geometry/accel.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -13,6 +14,11 @@
 namespace dermis {
 
 namespace {
+
+uint64_t next_accel_id() {
+  static std::atomic<uint64_t> n{0};
+  return ++n;
+}
 
 struct Object {
   TriangleMesh mesh;
@@ -137,6 +143,8 @@ Trs interpolate_steps(const std::vector<Trs>& steps, float time) {
 }
 
 struct Accel::Impl {
+  /// Which Accel this is, for the per-thread transform cache (an address can be reused).
+  uint64_t id = next_accel_id();
   RTCScene scene = nullptr;
   std::vector<Object> objects;
   std::vector<RTCScene> probe_scenes;  // by set id (null for an empty set)
@@ -144,6 +152,32 @@ struct Accel::Impl {
   size_t bytes = 0;
   LightGeometry lights;
 };
+
+namespace {
+
+/// The object-to-world transform of instanced object `object` of `o` at `time`, remembered
+/// per thread for the last (Accel, object, time): a path's hits share the camera ray's time,
+/// so its camera hit, probe hits and continuation on one moving object interpolate the TRS
+/// steps (a slerp and a matrix) once instead of at every surface() and curvature() call. The
+/// same values as computing it afresh.
+const Transform& instance_transform(uint64_t accel, uint32_t object, const Object& o, float time) {
+  struct Cached {
+    uint64_t accel = 0;
+    uint32_t object = ~0u;
+    float time = 0;
+    Transform xf;
+  };
+  static thread_local Cached c;
+  if (c.accel != accel || c.object != object || !(c.time == time)) {
+    c.xf = interpolate_steps(o.steps, time).transform();
+    c.accel = accel;
+    c.object = object;
+    c.time = time;
+  }
+  return c.xf;
+}
+
+}  // namespace
 
 Accel::Accel() : impl_(std::make_unique<Impl>()) {
   impl_->scene = rtcNewScene(embree_device());
@@ -401,7 +435,7 @@ SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
     s.uv = {hit.u, hit.v};
   }
   if (!o.steps.empty()) {
-    Transform xf = interpolate_steps(o.steps, ray.time).transform();
+    const Transform& xf = instance_transform(impl_->id, hit.mesh, o, ray.time);
     s.p = xf.point(s.p);
     s.p_offset = xf.point(s.p_offset);
     s.ng = normalize(xf.normal(s.ng));
@@ -435,7 +469,7 @@ float Accel::curvature(uint32_t mesh, uint32_t prim, float time) const {
   if (kappa > 0 && !o.steps.empty()) {
     // Lengths scale with the instance's transform, the normals' turn does not.
     Vec3 e = p[1] - p[0];
-    float el = length(e), wl = length(interpolate_steps(o.steps, time).transform().vector(e));
+    float el = length(e), wl = length(instance_transform(impl_->id, mesh, o, time).vector(e));
     if (el > 0 && wl > 0) kappa *= el / wl;
   }
   return kappa;
@@ -446,7 +480,7 @@ Vec3 Accel::position_at(const Hit& hit, float time) const {
   Vec3 p[3];
   corners_at(o.mesh, hit.prim, time, p);
   Vec3 q = p[0] * (1 - hit.u - hit.v) + p[1] * hit.u + p[2] * hit.v;
-  if (!o.steps.empty()) q = interpolate_steps(o.steps, time).transform().point(q);
+  if (!o.steps.empty()) q = instance_transform(impl_->id, hit.mesh, o, time).point(q);
   return q;
 }
 
