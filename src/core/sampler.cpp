@@ -1,102 +1,85 @@
 #include "src/core/sampler.h"
 
+#include <array>
+
 #include "src/core/hash.h"
 
 namespace dermis {
 
 namespace {
 
-/// Dimension 1's generator matrix applied a byte at a time: entry [k][b] is the xor of the
-/// direction numbers of the set bits of byte b at position k.
-struct Dim1Tables {
-  uint32_t t[4][256];
-  uint32_t rt[4][256];  // the same, bit-reversed
-  Dim1Tables() {
-    uint32_t v[32];
-    v[0] = 1u << 31;
-    for (int k = 1; k < 32; ++k) v[k] = v[k - 1] ^ (v[k - 1] >> 1);
-    for (int k = 0; k < 4; ++k)
-      for (int b = 0; b < 256; ++b) {
-        uint32_t r = 0;
-        for (int j = 0; j < 8; ++j)
-          if (b & (1 << j)) r ^= v[8 * k + j];
-        t[k][b] = r;
-        rt[k][b] = sobol_dim0(r);
-      }
-  }
-};
-const Dim1Tables kDim1;
-
 /// Dimensions 0-5 of Sobol's sequence: the generator matrices' columns from each dimension's
 /// primitive polynomial (degree s, inner coefficients a as bits, most significant first) and
 /// initial direction numbers m_1..m_s (S. Joe and F. Y. Kuo, "Constructing Sobol sequences
 /// with better two-dimensional projections", SIAM J. Sci. Comput. 2008: dimensions 2-6 of
-/// their table, dimension 1 being van der Corput's), applied a byte at a time in the bit-
-/// reversed domain as Dim1Tables does.
-struct SobolTables {
-  uint32_t v[6][32];
-  uint32_t rt[6][4][256];
-  SobolTables() {
-    struct Poly {
-      int s;
-      uint32_t a;
-      uint32_t m[4];
-    };
-    const Poly polys[5] = {{1, 0, {1}}, {2, 1, {1, 3}}, {3, 1, {1, 3, 1}}, {3, 2, {1, 1, 1}}, {4, 1, {1, 1, 3, 3}}};
-    for (int k = 0; k < 32; ++k) v[0][k] = 1u << (31 - k);
-    for (int d = 1; d < 6; ++d) {
-      const Poly& p = polys[d - 1];
-      uint64_t m[33] = {};
-      for (int i = 1; i <= p.s; ++i) m[i] = p.m[i - 1];
-      // m_i = 2 a_1 m_{i-1} ^ 4 a_2 m_{i-2} ^ ... ^ 2^s m_{i-s} ^ m_{i-s}
-      for (int i = p.s + 1; i <= 32; ++i) {
-        uint64_t x = m[i - p.s] ^ (m[i - p.s] << p.s);
-        for (int k = 1; k < p.s; ++k)
-          if ((p.a >> (p.s - 1 - k)) & 1u) x ^= m[i - k] << k;
-        m[i] = x;
-      }
-      for (int i = 1; i <= 32; ++i) v[d][i - 1] = uint32_t(m[i] << (32 - i));
+/// their table, dimension 1 being van der Corput's). Dimension 1's are the rows of Pascal's
+/// triangle mod 2 (x + 1: each the previous one xor-ed with itself shifted right by one).
+using Columns = std::array<std::array<uint32_t, 32>, 6>;
+constexpr Columns make_columns() {
+  struct Poly {
+    int s;
+    uint32_t a;
+    uint32_t m[4];
+  };
+  const Poly polys[5] = {{1, 0, {1}}, {2, 1, {1, 3}}, {3, 1, {1, 3, 1}}, {3, 2, {1, 1, 1}}, {4, 1, {1, 1, 3, 3}}};
+  Columns v{};
+  for (int k = 0; k < 32; ++k) v[0][k] = 1u << (31 - k);
+  for (int d = 1; d < 6; ++d) {
+    const Poly& p = polys[d - 1];
+    uint64_t m[33] = {};
+    for (int i = 1; i <= p.s; ++i) m[i] = p.m[i - 1];
+    // m_i = 2 a_1 m_{i-1} ^ 4 a_2 m_{i-2} ^ ... ^ 2^s m_{i-s} ^ m_{i-s}
+    for (int i = p.s + 1; i <= 32; ++i) {
+      uint64_t x = m[i - p.s] ^ (m[i - p.s] << p.s);
+      for (int k = 1; k < p.s; ++k)
+        if ((p.a >> (p.s - 1 - k)) & 1u) x ^= m[i - k] << k;
+      m[i] = x;
     }
-    for (int d = 0; d < 6; ++d)
-      for (int k = 0; k < 4; ++k)
-        for (int b = 0; b < 256; ++b) {
-          uint32_t r = 0;
-          for (int j = 0; j < 8; ++j)
-            if (b & (1 << j)) r ^= v[d][8 * k + j];
-          rt[d][k][b] = sobol_dim0(r);
-        }
+    for (int i = 1; i <= 32; ++i) v[d][i - 1] = uint32_t(m[i] << (32 - i));
   }
-  uint32_t reversed(uint32_t d, uint32_t i) const {
-    return rt[d][0][i & 0xffu] ^ rt[d][1][(i >> 8) & 0xffu] ^ rt[d][2][(i >> 16) & 0xffu] ^ rt[d][3][i >> 24];
-  }
-};
-const SobolTables kSobol;
+  return v;
+}
+constexpr Columns kColumns = make_columns();
 
-/// Nested scramble in the bit-reversed domain (bit k flipped by a function of bits
-/// 0..k-1 only), keyed by an already well-mixed seed.
-inline uint32_t scramble_reversed(uint32_t x, uint32_t s) {
-  x += s;
-  x ^= x * 0x6c50b47cu;
-  x ^= x * 0xb82f1e52u;
-  x *= (s >> 7) | 1u;
-  x ^= x * 0xc7afe638u;
-  x ^= x * 0x8d22f6e6u;
-  return x;
+/// Dimension d's matrix applied a byte at a time: entry [k][b] is the xor of the columns of
+/// the set bits of byte b at position k, bit-reversed (`reversed`) or not.
+using ByteTable = std::array<std::array<uint32_t, 256>, 4>;
+constexpr ByteTable make_bytes(int d, bool reversed) {
+  ByteTable t{};
+  for (int k = 0; k < 4; ++k)
+    for (int b = 0; b < 256; ++b) {
+      uint32_t r = 0;
+      for (int j = 0; j < 8; ++j)
+        if (b & (1 << j)) r ^= kColumns[size_t(d)][size_t(8 * k + j)];
+      t[size_t(k)][size_t(b)] = reversed ? sobol_dim0(r) : r;
+    }
+  return t;
+}
+constexpr std::array<ByteTable, 6> make_reversed() {
+  std::array<ByteTable, 6> t{};
+  for (int d = 0; d < 6; ++d) t[size_t(d)] = make_bytes(d, true);
+  return t;
+}
+constexpr ByteTable kDim1 = make_bytes(1, false);
+constexpr std::array<ByteTable, 6> kReversed = make_reversed();
+
+inline uint32_t apply(const ByteTable& t, uint32_t i) {
+  return t[0][i & 0xffu] ^ t[1][(i >> 8) & 0xffu] ^ t[2][(i >> 16) & 0xffu] ^ t[3][i >> 24];
 }
 
-inline uint32_t sobol_dim1_reversed(uint32_t i) {
-  return kDim1.rt[0][i & 0xffu] ^ kDim1.rt[1][(i >> 8) & 0xffu] ^ kDim1.rt[2][(i >> 16) & 0xffu] ^ kDim1.rt[3][i >> 24];
-}
+using detail::scramble_reversed;
 
 }  // namespace
 
-uint32_t sobol_dim1(uint32_t i) {
-  // Direction numbers of dimension 1 are the rows of Pascal's triangle mod 2: each is
-  // the previous one xor-ed with itself shifted right by one (tabulated by bytes above).
-  return kDim1.t[0][i & 0xffu] ^ kDim1.t[1][(i >> 8) & 0xffu] ^ kDim1.t[2][(i >> 16) & 0xffu] ^ kDim1.t[3][i >> 24];
-}
+namespace detail {
+// The reversed dimension-1 rows for the inline raw_2d: constant-initialized (no static
+// initialization order to depend on).
+constexpr std::array<std::array<uint32_t, 256>, 4> kDim1Reversed = make_bytes(1, true);
+}  // namespace detail
 
-uint32_t sobol_dim(uint32_t d, uint32_t i) { return sobol_dim0(kSobol.reversed(d, i)); }
+uint32_t sobol_dim1(uint32_t i) { return apply(kDim1, i); }
+
+uint32_t sobol_dim(uint32_t d, uint32_t i) { return sobol_dim0(apply(kReversed[d], i)); }
 
 uint32_t owen_scramble(uint32_t v, uint32_t seed) {
   // In bit-reversed order, an Owen scramble is any bijection in which bit k is flipped by
@@ -120,30 +103,6 @@ PixelKeys::PixelKeys(uint64_t seed, int px, int py) : pixel_key_(Sampler::hash_p
 void PixelKeys::compute(uint64_t pixel_key, uint32_t d, uint64_t out[2]) {
   out[0] = mix64(pixel_key + uint64_t(d) * 0x9e3779b97f4a7c15ULL);
   out[1] = mix64(out[0]);
-}
-
-void Sampler::raw_2d(uint32_t d, uint32_t& x, uint32_t& y) const {
-  uint64_t local[2];
-  const uint64_t* key = local;
-  if (cache_ && d < PixelKeys::kMaxDims)
-    key = cache_->keys(d);
-  else
-    PixelKeys::compute(pixel_key_, d, local);
-  // Shuffle the index per pair (decorrelates the pairs): a nested scramble of the index
-  // read as an integer, i.e. in the reversed domain of its bit-reversal. For the first 2^m
-  // indices the high bits change by a common constant (a digital shift of the net) and the
-  // low bits are permuted, so each prefix stays a (0,m,2)-net. Then scramble each
-  // coordinate in its own reversed domain: for x (dimension 0, the bit reversal of the
-  // index) that is the shuffled index itself; for y the reversed dimension-1 matrix.
-  uint32_t idx = sobol_dim0(scramble_reversed(rev_index_, uint32_t(key[0])));
-  x = sobol_dim0(scramble_reversed(idx, uint32_t(key[0] >> 32)));
-  y = sobol_dim0(scramble_reversed(sobol_dim1_reversed(idx), uint32_t(key[1])));
-}
-
-Vec2 Sampler::next_2d() {
-  uint32_t x, y;
-  raw_2d(dim_++, x, y);
-  return {to_unit_float(x), to_unit_float(y)};
 }
 
 Vec2 Sampler::shifted_2d(uint32_t d, uint32_t k) const {
@@ -171,8 +130,8 @@ Vec2 Sampler::joint_2d(uint32_t d, uint32_t j, uint32_t k) const {
   // the same net; the scrambles of dimensions 2j and 2j + 1 from keys of their own.
   uint32_t idx = sobol_dim0(scramble_reversed(rev_index_, uint32_t(key[0])));
   uint64_t s = mix64(key[1] + j);
-  uint32_t x = sobol_dim0(scramble_reversed(kSobol.reversed(2 * j, idx), uint32_t(s)));
-  uint32_t y = sobol_dim0(scramble_reversed(kSobol.reversed(2 * j + 1, idx), uint32_t(s >> 32)));
+  uint32_t x = sobol_dim0(scramble_reversed(apply(kReversed[2 * j], idx), uint32_t(s)));
+  uint32_t y = sobol_dim0(scramble_reversed(apply(kReversed[2 * j + 1], idx), uint32_t(s >> 32)));
   if (k != 0) {
     uint64_t h = hash_values(pixel_key_, d, j, k, 0x10147u);
     x ^= uint32_t(h);

@@ -5,6 +5,7 @@
 /// dimension), never on the thread or the order of work: renders are bit-identical at any
 /// thread count.
 
+#include <array>
 #include <cstdint>
 
 #include "src/core/vec.h"
@@ -13,7 +14,7 @@ namespace dermis {
 
 /// Sobol' dimension 0 (van der Corput in base 2) of index i as a 32-bit fraction: the
 /// bit reversal of i (its generator matrix is the identity).
-inline uint32_t sobol_dim0(uint32_t i) {
+constexpr uint32_t sobol_dim0(uint32_t i) {
   i = (i << 16) | (i >> 16);
   i = ((i & 0x00ff00ffu) << 8) | ((i & 0xff00ff00u) >> 8);
   i = ((i & 0x0f0f0f0fu) << 4) | ((i & 0xf0f0f0f0u) >> 4);
@@ -29,6 +30,31 @@ uint32_t sobol_dim(uint32_t d, uint32_t i);
 /// Nested uniform (Owen) scramble of a 32-bit fraction keyed by `seed`: each bit is
 /// flipped by a hash of the bits above it.
 uint32_t owen_scramble(uint32_t v, uint32_t seed);
+
+/// A 32-bit fraction as a float in [0,1). Truncated to 24 bits so that it is exact:
+/// rounding to nearest could push a point across a stratum boundary.
+inline float to_unit_float(uint32_t v) { return float(v >> 8) * 0x1p-24f; }
+
+namespace detail {
+/// Dimension 1's generator matrix, bit-reversed, a byte at a time (sampler.cpp): entry
+/// [k][b] is the reversed xor of the direction numbers of the set bits of byte b at k.
+extern const std::array<std::array<uint32_t, 256>, 4> kDim1Reversed;
+/// Nested scramble in the bit-reversed domain (bit k flipped by a function of bits 0..k-1
+/// only), keyed by an already well-mixed seed.
+inline uint32_t scramble_reversed(uint32_t x, uint32_t s) {
+  x += s;
+  x ^= x * 0x6c50b47cu;
+  x ^= x * 0xb82f1e52u;
+  x *= (s >> 7) | 1u;
+  x ^= x * 0xc7afe638u;
+  x ^= x * 0x8d22f6e6u;
+  return x;
+}
+inline uint32_t sobol_dim1_reversed(uint32_t i) {
+  return kDim1Reversed[0][i & 0xffu] ^ kDim1Reversed[1][(i >> 8) & 0xffu] ^ kDim1Reversed[2][(i >> 16) & 0xffu] ^
+         kDim1Reversed[3][i >> 24];
+}
+}  // namespace detail
 
 /// The per-dimension scrambling keys of one pixel, computed once and shared by all of the
 /// pixel's samples (the keys do not depend on the sample index).
@@ -56,7 +82,11 @@ class Sampler {
       : pixel_key_(keys.pixel_key()), index_(sample_index), rev_index_(sobol_dim0(sample_index)), cache_(&keys) {}
 
   /// The next dimension pair in [0,1)^2.
-  Vec2 next_2d();
+  Vec2 next_2d() {
+    uint32_t x, y;
+    raw_2d(dim_++, x, y);
+    return {to_unit_float(x), to_unit_float(y)};
+  }
   /// The next single dimension in [0,1) (uses the first of a fresh pair).
   float next_1d() { return next_2d().x; }
   /// Jump to a fixed dimension so that a path's later bounces use the same dimensions
@@ -85,8 +115,25 @@ class Sampler {
  private:
   friend class PixelKeys;
   static uint64_t hash_pixel(uint64_t seed, int px, int py);
-  /// Dimension pair d of this sample as 32-bit fractions.
-  void raw_2d(uint32_t d, uint32_t& x, uint32_t& y) const;
+  /// Dimension pair d of this sample as 32-bit fractions (inline: the integrator draws
+  /// dozens per path).
+  void raw_2d(uint32_t d, uint32_t& x, uint32_t& y) const {
+    uint64_t local[2];
+    const uint64_t* key = local;
+    if (cache_ && d < PixelKeys::kMaxDims) [[likely]]
+      key = cache_->keys(d);
+    else
+      PixelKeys::compute(pixel_key_, d, local);
+    // Shuffle the index per pair (decorrelates the pairs): a nested scramble of the index
+    // read as an integer, i.e. in the reversed domain of its bit-reversal. For the first 2^m
+    // indices the high bits change by a common constant (a digital shift of the net) and the
+    // low bits are permuted, so each prefix stays a (0,m,2)-net. Then scramble each
+    // coordinate in its own reversed domain: for x (dimension 0, the bit reversal of the
+    // index) that is the shuffled index itself; for y the reversed dimension-1 matrix.
+    uint32_t idx = sobol_dim0(detail::scramble_reversed(rev_index_, uint32_t(key[0])));
+    x = sobol_dim0(detail::scramble_reversed(idx, uint32_t(key[0] >> 32)));
+    y = sobol_dim0(detail::scramble_reversed(detail::sobol_dim1_reversed(idx), uint32_t(key[1])));
+  }
   uint64_t pixel_key_;
   uint32_t index_;
   uint32_t rev_index_;  ///< bit-reversed sample index
@@ -94,9 +141,6 @@ class Sampler {
   const PixelKeys* cache_ = nullptr;
 };
 
-/// A 32-bit fraction as a float in [0,1). Truncated to 24 bits so that it is exact:
-/// rounding to nearest could push a point across a stratum boundary.
-inline float to_unit_float(uint32_t v) { return float(v >> 8) * 0x1p-24f; }
 
 /// Small counter-based generator for tests and non-image randomness (PCG32).
 class Pcg32 {
