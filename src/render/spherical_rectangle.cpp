@@ -53,17 +53,27 @@ SphericalRectangle::SphericalRectangle(Vec3 o, const Edges& e) {
   if (!(z0 < 0)) return;  // o in the plane: the rectangle is seen edge-on
   // The solid angle as two triangles by Van Oosterom and Strackee's formula ("The Solid
   // Angle of a Plane Triangle", IEEE TBME 1983): tan(W/2) = |a.(b x c)| /
-  // (abc + (a.b)c + (a.c)b + (b.c)a); no acos and no cancellation for small angles, so
-  // float keeps ~1e-6 relative accuracy (this is all pdf() needs, on every BSDF hit).
-  Vec3 v00{float(x0_), float(y0_), float(z0)}, v01{float(x0_), float(y1_), float(z0)};
-  Vec3 v10{float(x1_), float(y0_), float(z0)}, v11{float(x1_), float(y1_), float(z0)};
-  float l00 = length(v00), l01 = length(v01), l10 = length(v10), l11 = length(v11);
-  auto triangle = [](Vec3 a, float la, Vec3 b, float lb, Vec3 c, float lc) {
-    float num = std::abs(dot(a, cross(b, c)));
-    float den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
-    return 2 * std::atan2(num, den);
-  };
-  S_ = double(triangle(v00, l00, v10, l10, v11, l11) + triangle(v00, l00, v11, l11, v01, l01));
+  // (abc + (a.b)c + (a.c)b + (b.c)a); no acos and no cancellation for small angles. In the
+  // local frame the corners are (x0|x1, y0|y1, z0), so the triple products have closed
+  // forms. Double precision: in float the sum is off by 6e-5 where it nears 2 pi (a point
+  // just above the light).
+  const double l00 = std::sqrt(x0_ * x0_ + y0_ * y0_ + z0 * z0), l01 = std::sqrt(x0_ * x0_ + y1_ * y1_ + z0 * z0);
+  const double l10 = std::sqrt(x1_ * x1_ + y0_ * y0_ + z0 * z0), l11 = std::sqrt(x1_ * x1_ + y1_ * y1_ + z0 * z0);
+  auto dotd = [&](double ax, double ay, double bx, double by) { return ax * bx + ay * by + z0 * z0; };
+  // Triangle (v00, v10, v11): v00 . (v10 x v11) = z0 (x1 - x0)(y1 - y0) up to sign; the same
+  // for (v00, v11, v01).
+  const double area2 = std::abs(z0 * (x1_ - x0_) * (y1_ - y0_));
+  const double n1 = area2, n2 = area2;
+  const double d1 = l00 * l10 * l11 + dotd(x0_, y0_, x1_, y0_) * l11 + dotd(x0_, y0_, x1_, y1_) * l10 +
+                    dotd(x1_, y0_, x1_, y1_) * l00;
+  const double d2 = l00 * l11 * l01 + dotd(x0_, y0_, x1_, y1_) * l01 + dotd(x0_, y0_, x0_, y1_) * l11 +
+                    dotd(x1_, y1_, x0_, y1_) * l00;
+  // Each triangle's half angle W/2 is the argument of d + i n; the two add as the product's
+  // argument, one atan2 for both (n >= 0 and the sum is at most pi: a rectangle seen from one
+  // side subtends at most 2 pi).
+  double half = std::atan2(n1 * d2 + n2 * d1, d1 * d2 - n1 * n2);
+  if (half < 0) half += 2 * 3.14159265358979323846;  // a sum at pi with its sine rounded below 0
+  S_ = 2 * half;
 }
 
 Vec3 SphericalRectangle::sample(double u1, double u2) const {

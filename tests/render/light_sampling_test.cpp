@@ -125,7 +125,7 @@ double quad_param_pdf(const Light& light, const LightDesc& d, Vec3 p, double a, 
 
 TEST(SphericalRectangle, SolidAngleMatchesClosedForms) {
   // Centred above a 2a x 2b rectangle: four corner rectangles.
-  for (double h : {0.1, 0.7, 3.0, 40.0}) {
+  for (double h : {0.001, 0.1, 0.7, 3.0, 40.0}) {  // 0.001: nearly 2 pi, each triangle near pi
     SphericalRectangle sr({0, float(h), 0}, {-1, 0, -0.5f}, {2, 0, 0}, {0, 0, 1});
     double expect = 4 * corner_solid_angle(1, 0.5, h);
     EXPECT_NEAR(sr.solid_angle(), expect, 1e-6 * expect) << "h " << h;
