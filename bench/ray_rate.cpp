@@ -29,24 +29,58 @@ static double seconds_since(Clock::time_point t) { return std::chrono::duration<
 struct BareScene {
   RTCDevice device = rtcNewDevice(nullptr);
   RTCScene scene = rtcNewScene(device);
+  std::vector<RTCScene> children;
+  /// The same geometry as the render's: every mesh with its deformation steps, and an
+  /// instanced (rigidly moving) object as an instance of its object-space mesh with the same
+  /// quaternion steps, so that the bare loop pays for motion as the render does.
   explicit BareScene(const Accel& accel) {
     for (size_t m = 0; m < accel.mesh_count(); ++m) {
       const TriangleMesh& mesh = accel.mesh(uint32_t(m));
+      const std::vector<Trs>& steps = accel.instance_steps(uint32_t(m));
       RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* v = static_cast<float*>(
-          rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, mesh.positions.size()));
-      std::memcpy(v, mesh.positions.data(), mesh.positions.size() * 12);
+      const size_t nsteps = mesh.time_steps();
+      if (nsteps > 1) rtcSetGeometryTimeStepCount(g, unsigned(nsteps));
+      for (size_t k = 0; k < nsteps; ++k) {
+        const std::vector<Vec3>& ps = mesh.step_positions(k);
+        auto* v = static_cast<float*>(
+            rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, unsigned(k), RTC_FORMAT_FLOAT3, 12, ps.size()));
+        std::memcpy(v, ps.data(), ps.size() * 12);
+      }
       auto* i = static_cast<uint32_t*>(
           rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, mesh.triangle_count()));
       std::memcpy(i, mesh.indices.data(), mesh.indices.size() * 4);
       rtcCommitGeometry(g);
-      rtcAttachGeometry(scene, g);
+      if (steps.empty()) {
+        rtcAttachGeometry(scene, g);
+        rtcReleaseGeometry(g);
+        continue;
+      }
+      RTCScene child = rtcNewScene(device);
+      rtcAttachGeometry(child, g);
       rtcReleaseGeometry(g);
+      rtcCommitScene(child);
+      children.push_back(child);
+      RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+      rtcSetGeometryInstancedScene(inst, child);
+      rtcSetGeometryTimeStepCount(inst, unsigned(steps.size()));
+      for (size_t k = 0; k < steps.size(); ++k) {
+        RTCQuaternionDecomposition qd;
+        rtcInitQuaternionDecomposition(&qd);
+        const Trs& t = steps[k];
+        rtcQuaternionDecompositionSetScale(&qd, t.scale.x, t.scale.y, t.scale.z);
+        rtcQuaternionDecompositionSetQuaternion(&qd, t.rotate.w, t.rotate.x, t.rotate.y, t.rotate.z);
+        rtcQuaternionDecompositionSetTranslation(&qd, t.translate.x, t.translate.y, t.translate.z);
+        rtcSetGeometryTransformQuaternion(inst, unsigned(k), &qd);
+      }
+      rtcCommitGeometry(inst);
+      rtcAttachGeometry(scene, inst);
+      rtcReleaseGeometry(inst);
     }
     rtcCommitScene(scene);
   }
   ~BareScene() {
     rtcReleaseScene(scene);
+    for (RTCScene c : children) rtcReleaseScene(c);
     rtcReleaseDevice(device);
   }
 };
