@@ -16,6 +16,7 @@
 #include <cstring>
 #include <string>
 
+#include "geometry/embree_instance.h"
 #include "src/core/version.h"
 #include "src/io/image_input.h"
 #include "src/render/renderer.h"
@@ -60,19 +61,7 @@ struct BareScene {
       rtcReleaseGeometry(g);
       rtcCommitScene(child);
       children.push_back(child);
-      RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-      rtcSetGeometryInstancedScene(inst, child);
-      rtcSetGeometryTimeStepCount(inst, unsigned(steps.size()));
-      for (size_t k = 0; k < steps.size(); ++k) {
-        RTCQuaternionDecomposition qd;
-        rtcInitQuaternionDecomposition(&qd);
-        const Trs& t = steps[k];
-        rtcQuaternionDecompositionSetScale(&qd, t.scale.x, t.scale.y, t.scale.z);
-        rtcQuaternionDecompositionSetQuaternion(&qd, t.rotate.w, t.rotate.x, t.rotate.y, t.rotate.z);
-        rtcQuaternionDecompositionSetTranslation(&qd, t.translate.x, t.translate.y, t.translate.z);
-        rtcSetGeometryTransformQuaternion(inst, unsigned(k), &qd);
-      }
-      rtcCommitGeometry(inst);
+      RTCGeometry inst = make_embree_instance(device, child, steps);
       rtcAttachGeometry(scene, inst);
       rtcReleaseGeometry(inst);
     }

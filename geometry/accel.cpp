@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "geometry/embree_device.h"
+#include "geometry/embree_instance.h"
 #include "geometry/light_geometry.h"
 #include "src/core/check.h"
 #include "src/core/error.h"
@@ -96,22 +97,8 @@ RTCGeometry make_triangles(const TriangleMesh& m, size_t& bytes) {
   return g;
 }
 
-/// An instance of `child` moving through the TRS `steps` (one Embree time step each).
 RTCGeometry make_instance(RTCScene child, const std::vector<Trs>& steps) {
-  RTCGeometry inst = rtcNewGeometry(embree_device(), RTC_GEOMETRY_TYPE_INSTANCE);
-  rtcSetGeometryInstancedScene(inst, child);
-  rtcSetGeometryTimeStepCount(inst, unsigned(steps.size()));
-  for (size_t k = 0; k < steps.size(); ++k) {
-    RTCQuaternionDecomposition qd;
-    rtcInitQuaternionDecomposition(&qd);
-    const Trs& t = steps[k];
-    rtcQuaternionDecompositionSetScale(&qd, t.scale.x, t.scale.y, t.scale.z);
-    rtcQuaternionDecompositionSetQuaternion(&qd, t.rotate.w, t.rotate.x, t.rotate.y, t.rotate.z);
-    rtcQuaternionDecompositionSetTranslation(&qd, t.translate.x, t.translate.y, t.translate.z);
-    rtcSetGeometryTransformQuaternion(inst, unsigned(k), &qd);
-  }
-  rtcCommitGeometry(inst);
-  return inst;
+  return make_embree_instance(embree_device(), child, steps);
 }
 
 void to_embree(const Ray& r, RTCRay& er, HitScope scope = HitScope::Surfaces) {
@@ -130,6 +117,23 @@ void to_embree(const Ray& r, RTCRay& er, HitScope scope = HitScope::Surfaces) {
 }
 
 }  // namespace
+
+RTCGeometry make_embree_instance(RTCDevice device, RTCScene child, const std::vector<Trs>& steps) {
+  RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+  rtcSetGeometryInstancedScene(inst, child);
+  rtcSetGeometryTimeStepCount(inst, unsigned(steps.size()));
+  for (size_t k = 0; k < steps.size(); ++k) {
+    RTCQuaternionDecomposition qd;
+    rtcInitQuaternionDecomposition(&qd);
+    const Trs& t = steps[k];
+    rtcQuaternionDecompositionSetScale(&qd, t.scale.x, t.scale.y, t.scale.z);
+    rtcQuaternionDecompositionSetQuaternion(&qd, t.rotate.w, t.rotate.x, t.rotate.y, t.rotate.z);
+    rtcQuaternionDecompositionSetTranslation(&qd, t.translate.x, t.translate.y, t.translate.z);
+    rtcSetGeometryTransformQuaternion(inst, unsigned(k), &qd);
+  }
+  rtcCommitGeometry(inst);
+  return inst;
+}
 
 Trs interpolate_steps(const std::vector<Trs>& steps, float time) {
   if (steps.empty()) return {};
