@@ -118,10 +118,11 @@ float profile_r75(const RgbProfile& profile) {
   return r75;
 }
 
-float normal_probability_at(const ProbeOptions& o, float r75, float curvature) {
+float normal_probability_at(const ProbeOptions& o, float r75, float curvature, bool smooth) {
   if (!o.adaptive_normal_probability || !(curvature >= 0)) return o.normal_probability;
   float turn = curvature * r75;
-  float pt = std::clamp(std::isfinite(turn) ? turn : 0.5f, 1.0f / 12, 0.5f);
+  const float floor = smooth ? 1.0f / 32 : 1.0f / 12;
+  float pt = std::clamp(std::isfinite(turn) ? turn : 0.5f, floor, 0.5f);
   return 1 - pt;
 }
 
