@@ -225,7 +225,6 @@ int main(int argc, char** argv) {
       v.channels = o.channels;
       v.adaptive_normal_probability = o.adaptive_normal_probability;
       v.channel_weights = o.channel_weights;
-      v.smooth_object = o.smooth_object;
       Run p = run(shape, v, args, args.spp);
       char cols[3][32];
       for (int c = 0; c < 3; ++c) {

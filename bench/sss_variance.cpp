@@ -224,8 +224,7 @@ bool shading_point(const RenderScene& s, int px, int py, Ray& cam, CameraHit& x)
   if (x.options.adaptive_normal_probability)
     x.options.normal_probability =
         normal_probability_at(x.options, x.m->profile_r75_of(x.profile),
-                              s.accel.curvature(x.sp.object, x.sp.prim, x.sp.time),
-                              x.sp.object < s.smooth_object.size() && s.smooth_object[x.sp.object]);
+                              s.accel.curvature(x.sp.object, x.sp.prim, x.sp.time));
   if (x.options.channels != ProbeChannels::mis)
     throw std::runtime_error("bench_sss_variance models probe_channels \"mis\" only");
   x.entry = x.m->subsurface.boundary.eval(x.wo_local.z);

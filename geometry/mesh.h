@@ -22,10 +22,6 @@ struct TriangleMesh {
   /// 1..N-1, evenly spaced over the shutter; `positions` is step 0. Same indices.
   std::vector<std::vector<Vec3>> motion_positions;
   std::vector<std::vector<Vec3>> motion_corner_normals;
-  /// The mesh tessellates a closed subdivision surface (Catmull-Clark or Loop) without
-  /// crease, corner or hole tags: its normals vary continuously everywhere (set by
-  /// src/render/motion.cpp's subdivided_mesh; false for everything else).
-  bool smooth_closed = false;
   size_t time_steps() const { return 1 + motion_positions.size(); }
   /// Positions of step k (0 = `positions`).
   const std::vector<Vec3>& step_positions(size_t k) const { return k == 0 ? positions : motion_positions[k - 1]; }

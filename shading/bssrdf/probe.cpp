@@ -118,11 +118,10 @@ float profile_r75(const RgbProfile& profile) {
   return r75;
 }
 
-float normal_probability_at(const ProbeOptions& o, float r75, float curvature, bool smooth) {
+float normal_probability_at(const ProbeOptions& o, float r75, float curvature) {
   if (!o.adaptive_normal_probability || !(curvature >= 0)) return o.normal_probability;
   float turn = curvature * r75;
-  const float floor = smooth ? 1.0f / 32 : 1.0f / 12;
-  float pt = std::clamp(std::isfinite(turn) ? turn : 0.5f, floor, 0.5f);
+  float pt = std::clamp(std::isfinite(turn) ? turn : 0.5f, 1.0f / 12, 0.5f);
   return 1 - pt;
 }
 

@@ -122,12 +122,7 @@ struct ProbeOptions {
 /// probes of a shading point and their weights use the same one.
 /// A negative curvature (unknown: a mesh without normals) gives o.normal_probability too.
 /// `r75` is profile_r75 of the profile at the point.
-/// `smooth`: the surface's normal field has no discontinuity anywhere (a closed subdivision
-/// surface without crease, corner or hole tags, alone in its subsurface set:
-/// RenderScene::smooth_object), so the corner blind spot above cannot occur and the floor is
-/// 1/32 instead (p_n up to 31/32): on bench/cycles' head the variance of the 256-sample mean
-/// at fixed points fell by 18 % (bench/cycles/RESULTS.md step 9).
-float normal_probability_at(const ProbeOptions& o, float r75, float curvature, bool smooth = false);
+float normal_probability_at(const ProbeOptions& o, float r75, float curvature);
 /// The radius that holds 3/4 of the widest active channel's widest lobe (length): the
 /// profile's scale for normal_probability_at.
 float profile_r75(const RgbProfile& profile);

@@ -4,7 +4,6 @@
 #include <limits>
 #include <memory>
 #include <optional>
-#include <unordered_map>
 
 #include "geometry/subdiv/tessellator.h"
 #include "src/core/error.h"
@@ -206,27 +205,6 @@ EdgePixelsFn projected_edge(std::shared_ptr<const Camera> camera, Transform obje
 /// A subdivided object in object space: the cage refined and diced once, then its limit
 /// surface evaluated at every step time (one shared index buffer and UV set).
 /// `dicing_xf` is the object-to-world at mid-shutter, where adaptive rates are measured.
-/// A closed cage without crease, corner or hole tags under a smooth scheme: its limit
-/// surface has continuous normals everywhere (every edge shared by exactly two faces).
-bool smooth_closed_cage(const Cage& c, const SubdivSettings& s) {
-  if (s.scheme != SubdivScheme::catmull_clark && s.scheme != SubdivScheme::loop) return false;
-  if (!c.creases.empty() || !c.corners.empty() || !c.holes.empty()) return false;
-  std::unordered_map<uint64_t, int> edges;
-  edges.reserve(c.face_vertex_indices.size());
-  size_t at = 0;
-  for (uint32_t n : c.face_vertex_counts) {
-    for (uint32_t k = 0; k < n; ++k) {
-      uint32_t a = c.face_vertex_indices[at + k], b = c.face_vertex_indices[at + (k + 1) % n];
-      uint64_t key = (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-      ++edges[key];
-    }
-    at += n;
-  }
-  for (const auto& [key, count] : edges)
-    if (count != 2) return false;
-  return true;
-}
-
 TriangleMesh subdivided_mesh(const ObjectDesc& o, const std::vector<float>& times, const Transform& dicing_xf,
                              const FrameMotion& fm, MeshCache& cache) {
   std::string first = o.mesh_sequence ? frame_path(o.mesh, int(std::floor(times[0]))) : o.mesh;
@@ -252,14 +230,8 @@ TriangleMesh subdivided_mesh(const ObjectDesc& o, const std::vector<float>& time
   const bool reusable = !o.subdiv->adaptive() || (!o.mesh_sequence && o.keys.size() <= 1 && !fm.camera_animated);
   const std::string key = o.location + "|" + o.name + "|" + o.mesh;
   const Tessellator& tessellator = cache.tessellator(key, posed ? *posed : topology, *o.subdiv, options, reusable);
-  const bool smooth = smooth_closed_cage(topology, *o.subdiv);
-  if (!o.mesh_sequence) {  // no deformation: one limit mesh for every frame
-    TriangleMesh rest = cache.rest_mesh(key);
-    rest.smooth_closed = smooth;
-    return rest;
-  }
+  if (!o.mesh_sequence) return cache.rest_mesh(key);  // no deformation: one limit mesh for every frame
   TriangleMesh mesh = tessellator.evaluate(poses[0]);
-  mesh.smooth_closed = smooth;
   for (size_t k = 1; k < poses.size(); ++k) {
     mesh.motion_positions.emplace_back();
     mesh.motion_corner_normals.emplace_back();

@@ -41,22 +41,6 @@ std::unique_ptr<RenderScene> build_render_scene(const Shot& shot, int frame,
       rs->accel.set_probe_set(id, m.subsurface.set);
     }
   }
-  // Smooth objects: a closed, tag-free subdivision surface alone in its subsurface set (where
-  // two objects of a set meet, their normals need not agree).
-  rs->smooth_object.assign(rs->accel.mesh_count(), false);
-  {
-    std::vector<int> members;
-    for (uint32_t id = 0; id < rs->accel.mesh_count(); ++id) {
-      const Material& m = rs->material(id);
-      if (!m.is_subsurface()) continue;
-      if (members.size() <= m.subsurface.set) members.resize(m.subsurface.set + 1, 0);
-      ++members[m.subsurface.set];
-    }
-    for (uint32_t id = 0; id < rs->accel.mesh_count(); ++id) {
-      const Material& m = rs->material(id);
-      rs->smooth_object[id] = m.is_subsurface() && rs->accel.mesh(id).smooth_closed && members[m.subsurface.set] == 1;
-    }
-  }
   rs->accel.commit();
   for (const LightDesc& l : shot.lights) {
     const Image* map = nullptr;

@@ -29,10 +29,6 @@ struct RenderScene {
   std::vector<uint32_t> object_material;  ///< material index per object id
   std::vector<Light> lights;
   std::vector<int> infinite_lights;  ///< indices of distant/environment lights
-  /// Per object: its normal field has no discontinuity (TriangleMesh::smooth_closed, and the
-  /// only object of its subsurface set): the adaptive probe axes may then take fewer tangent
-  /// probes (normal_probability_at). Objects beyond its size, or scenes built in code, are not.
-  std::vector<bool> smooth_object;
   /// Chooses the light of each next-event estimate (commit_lights() builds it).
   std::unique_ptr<LightSampler> light_sampler;
   size_t committed_lights = 0;  ///< lights.size() at the last commit_lights()

@@ -205,9 +205,8 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   ProbeContext c{s, m, xo, Frame::from_normal_tangent(xo.ns, xo.dpdu), m.profile_at(ctx, albedo), albedo, cone_width,
                  m.subsurface.options};
   if (c.options.adaptive_normal_probability)
-    c.options.normal_probability =
-        normal_probability_at(c.options, m.profile_r75_of(c.profile), s.accel.curvature(xo.object, xo.prim, xo.time),
-                              xo.object < s.smooth_object.size() && s.smooth_object[xo.object]);
+    c.options.normal_probability = normal_probability_at(c.options, m.profile_r75_of(c.profile),
+                                                         s.accel.curvature(xo.object, xo.prim, xo.time));
   static thread_local std::vector<ProbeHit> hits;
   if (m.subsurface.estimator == SubsurfaceEstimator::reference)
     sample_reference_hits(c, bs, hits);

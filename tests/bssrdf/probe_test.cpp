@@ -112,11 +112,6 @@ TEST(SampleProbe, AdaptiveNormalProbabilityFollowsTheCurvatureAtTheProfilesScale
   EXPECT_NEAR(normal_probability_at(o, r75, 0.25f / r75), 0.75f, 1e-5f);    // in between: 1 - curvature r75
   EXPECT_FLOAT_EQ(normal_probability_at(o, r75, std::numeric_limits<float>::infinity()), 0.5f);
   EXPECT_EQ(normal_probability_at(o, r75, -1), o.normal_probability);  // unknown (no normals): the number
-  // A smooth object (no normal discontinuity: RenderScene::smooth_object) floors at 1/32.
-  EXPECT_FLOAT_EQ(normal_probability_at(o, r75, 0, true), 31.0f / 32);
-  EXPECT_NEAR(normal_probability_at(o, r75, 0.05f / r75, true), 0.95f, 1e-5f);  // between the floors
-  EXPECT_FLOAT_EQ(normal_probability_at(o, r75, 0.05f / r75, false), 11.0f / 12);
-  EXPECT_FLOAT_EQ(normal_probability_at(o, r75, 100 / r75, true), 0.5f);
 }
 
 TEST(SampleProbe, OneNumberIsReusedForAxisChannelLobeAndRadius) {

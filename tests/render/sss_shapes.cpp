@@ -161,10 +161,6 @@ const char* motion_name(SssMotion m) {
   }
 }
 
-bool is_smooth_shape(SssShape s) {
-  return s == SssShape::sphere_1mfp || s == SssShape::sphere_3mfp || s == SssShape::sphere_10mfp || s == SssShape::fin;
-}
-
 bool is_curved(SssShape s) {
   return s == SssShape::sphere_1mfp || s == SssShape::sphere_3mfp || s == SssShape::sphere_10mfp || s == SssShape::head;
 }
@@ -217,9 +213,6 @@ std::unique_ptr<RenderScene> sss_shape_scene(SssShape shape, SssMotion motion, c
     set_material(*s, id, mat);
   }
   s->accel.commit();
-  // The shapes that build_render_scene would call smooth (one closed mesh with continuous
-  // normals, alone in its set) take the low floor when the variant asks for it.
-  s->smooth_object.assign(s->accel.mesh_count(), v.smooth_object && is_smooth_shape(shape));
   LightDesc sun;
   sun.type = LightType::Distant;
   sun.direction = su.light;

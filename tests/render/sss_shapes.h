@@ -17,10 +17,6 @@ enum class SssMotion { still, rigid, deforming, count };
 
 const char* shape_name(SssShape s);
 const char* motion_name(SssMotion m);
-/// The spheres and the fin: one closed mesh whose normals vary continuously, alone in its
-/// set (RenderScene::smooth_object would mark it; not the corner's flat faces, not the head
-/// with its separate ears).
-bool is_smooth_shape(SssShape s);
 /// The spheres and the head: surfaces that curve within the profile's radius.
 bool is_curved(SssShape s);
 
@@ -32,7 +28,6 @@ struct SssVariant {
   ProbeChannels channels = ProbeChannels::mis;
   bool adaptive_normal_probability = false;
   ChannelWeights channel_weights = ChannelWeights::spread;
-  bool smooth_object = false;  ///< RenderScene::smooth_object for is_smooth_shape shapes
   int reference_samples = 32;
   bool radial_disk_weight = false;   ///< the negative control (Cycles' radial weights)
   bool reference_area_only = false;  ///< reference triangles by area alone
@@ -50,7 +45,6 @@ struct ProbeOptionCase {
   ProbeChannels channels = ProbeChannels::mis;
   bool adaptive_normal_probability = false;  ///< probe_normal_probability "auto"
   ChannelWeights channel_weights = ChannelWeights::spread;  ///< the material default
-  bool smooth_object = false;  ///< the low floor of `auto` (only on is_smooth_shape shapes)
 };
 inline constexpr ProbeOptionCase kProbeOptionCases[] = {
     {"mis/all", ProbeAxes::mis, ProbeHits::all},
@@ -63,8 +57,7 @@ inline constexpr ProbeOptionCase kProbeOptionCases[] = {
     {"mis/one/each", ProbeAxes::mis, ProbeHits::one, ProbeChannels::each},
     {"split/all/each", ProbeAxes::split, ProbeHits::all, ProbeChannels::each},
     {"mis/all/auto", ProbeAxes::mis, ProbeHits::all, ProbeChannels::mis, true},
-    {"mis/all/uniform", ProbeAxes::mis, ProbeHits::all, ProbeChannels::mis, false, ChannelWeights::uniform},
-    {"mis/all/auto/smooth", ProbeAxes::mis, ProbeHits::all, ProbeChannels::mis, true, ChannelWeights::spread, true}};
+    {"mis/all/uniform", ProbeAxes::mis, ProbeHits::all, ProbeChannels::mis, false, ChannelWeights::uniform}};
 
 struct SssRender {
   int width = 20, height = 20, spp = 16;

@@ -135,49 +135,6 @@ TEST(SubdivRender, ClosedCageStaysClosedUniformAndAdaptive) {
   }
 }
 
-TEST(SubdivRender, SmoothObjectsAreClosedTagFreeCagesAloneInTheirSet) {
-  // RenderScene::smooth_object (the adaptive probe axes' low floor): a closed cage without
-  // tags under Catmull-Clark or Loop, alone in its subsurface set; not with a crease, not
-  // open, not two objects of one set, not a plain mesh, not a BSDF material.
-  fs::path d = temp_dir("smooth");
-  std::string plain = write_cube_cage(d / "cube.obj", cube_positions());
-  std::string creased = write_cube_cage(d / "creased.obj", cube_positions(), "t crease 2/1/0 4 5 2\n");
-  {
-    std::ofstream f(d / "open.obj");  // the cube without its top face
-    for (Vec3 v : cube_positions()) f << "v " << v.x << " " << v.y << " " << v.z << "\n";
-    f << "f 5 6 7 8\nf 2 1 4 3\nf 6 2 3 7\nf 1 5 8 4\nf 1 2 6 5\n";
-  }
-  auto scene_of = [&](std::vector<std::pair<std::string, std::string>> objects, bool subsurface = true,
-                      SubdivScheme scheme = SubdivScheme::catmull_clark) {
-    Shot shot = base_shot();
-    shot.materials.clear();
-    for (size_t k = 0; k < objects.size(); ++k) {
-      MaterialDesc m;
-      m.name = "m" + std::to_string(k);
-      if (subsurface) {
-        m.type = MaterialType::Subsurface;
-        m.subsurface.set = objects[k].second;
-      }
-      shot.materials.push_back(m);
-      SubdivSettings s = uniform(1);
-      s.scheme = scheme;
-      ObjectDesc o = subdiv_object("o" + std::to_string(k), objects[k].first, s);
-      o.material = int(k);
-      o.object_to_world = Transform::translate({3.0f * float(k), 0, 0});
-      shot.objects.push_back(o);
-    }
-    return build_render_scene(shot, 1, no_images);
-  };
-  EXPECT_EQ(scene_of({{plain, "a"}})->smooth_object, std::vector<bool>{true});
-  EXPECT_EQ(scene_of({{plain, "a"}}, true, SubdivScheme::bilinear)->smooth_object, std::vector<bool>{false});
-  EXPECT_EQ(scene_of({{creased, "a"}})->smooth_object, std::vector<bool>{false});
-  EXPECT_EQ(scene_of({{(d / "open.obj").string(), "a"}})->smooth_object, std::vector<bool>{false});
-  EXPECT_EQ(scene_of({{plain, "a"}, {plain, "a"}})->smooth_object, (std::vector<bool>{false, false}));
-  EXPECT_EQ(scene_of({{plain, "a"}, {plain, "b"}})->smooth_object, (std::vector<bool>{true, true}));
-  EXPECT_EQ(scene_of({{plain, "a"}}, false)->smooth_object, std::vector<bool>{false});
-  fs::remove_all(d);
-}
-
 TEST(SubdivRender, AdaptiveDicingFollowsTheFramesCamera) {
   fs::path d = temp_dir("adaptive");
   std::string cage = write_cube_cage(d / "cube.obj", cube_positions());

@@ -72,8 +72,6 @@ TEST_P(ReferenceAgreement, EveryProbeOptionAgreesWithTheReferenceStillAndMoving)
       v.channels = o.channels;
       v.adaptive_normal_probability = o.adaptive_normal_probability;
       v.channel_weights = o.channel_weights;
-      v.smooth_object = o.smooth_object;
-      if (o.smooth_object && !test::is_smooth_shape(shape)) continue;  // never smooth in a real scene
       // One hit per probe, and the normal axis alone (1 / |n . n_i| weights where a small
       // sphere turns parallel to n), are the noisy options: four times the samples. A probe
       // per channel: twice that (its tangent probes' tails in dark regions).
