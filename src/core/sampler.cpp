@@ -41,45 +41,40 @@ constexpr Columns make_columns() {
 }
 constexpr Columns kColumns = make_columns();
 
-/// Dimension d's matrix applied a byte at a time: entry [k][b] is the xor of the columns of
-/// the set bits of byte b at position k, bit-reversed (`reversed`) or not.
+/// Dimension d's matrix applied a byte at a time, bit-reversed: entry [k][b] is the
+/// reversed xor of the columns of the set bits of byte b at position k.
 using ByteTable = std::array<std::array<uint32_t, 256>, 4>;
-constexpr ByteTable make_bytes(int d, bool reversed) {
+constexpr ByteTable make_bytes(int d) {
   ByteTable t{};
   for (int k = 0; k < 4; ++k)
     for (int b = 0; b < 256; ++b) {
       uint32_t r = 0;
       for (int j = 0; j < 8; ++j)
         if (b & (1 << j)) r ^= kColumns[size_t(d)][size_t(8 * k + j)];
-      t[size_t(k)][size_t(b)] = reversed ? sobol_dim0(r) : r;
+      t[size_t(k)][size_t(b)] = sobol_dim0(r);
     }
   return t;
 }
 constexpr std::array<ByteTable, 6> make_reversed() {
   std::array<ByteTable, 6> t{};
-  for (int d = 0; d < 6; ++d) t[size_t(d)] = make_bytes(d, true);
+  for (int d = 0; d < 6; ++d) t[size_t(d)] = make_bytes(d);
   return t;
-}
-constexpr ByteTable kDim1 = make_bytes(1, false);
-constexpr std::array<ByteTable, 6> kReversed = make_reversed();
-
-inline uint32_t apply(const ByteTable& t, uint32_t i) {
-  return t[0][i & 0xffu] ^ t[1][(i >> 8) & 0xffu] ^ t[2][(i >> 16) & 0xffu] ^ t[3][i >> 24];
 }
 
 using detail::scramble_reversed;
+using detail::sobol_reversed;
 
 }  // namespace
 
 namespace detail {
-// The reversed dimension-1 rows for the inline raw_2d: constant-initialized (no static
-// initialization order to depend on).
-constexpr std::array<std::array<uint32_t, 256>, 4> kDim1Reversed = make_bytes(1, true);
+// Constant-initialized: the inline raw_2d reads it with no static initialization order to
+// depend on.
+constexpr std::array<std::array<std::array<uint32_t, 256>, 4>, 6> kSobolReversed = make_reversed();
 }  // namespace detail
 
-uint32_t sobol_dim1(uint32_t i) { return apply(kDim1, i); }
+uint32_t sobol_dim1(uint32_t i) { return sobol_dim(1, i); }
 
-uint32_t sobol_dim(uint32_t d, uint32_t i) { return sobol_dim0(apply(kReversed[d], i)); }
+uint32_t sobol_dim(uint32_t d, uint32_t i) { return sobol_dim0(sobol_reversed(d, i)); }
 
 uint32_t owen_scramble(uint32_t v, uint32_t seed) {
   // In bit-reversed order, an Owen scramble is any bijection in which bit k is flipped by
@@ -121,17 +116,13 @@ Vec2 Sampler::shifted_2d(uint32_t d, uint32_t k) const {
 Vec2 Sampler::joint_2d(uint32_t d, uint32_t j, uint32_t k) const {
   if (j == 0) return shifted_2d(d, k);
   uint64_t local[2];
-  const uint64_t* key = local;
-  if (cache_ && d < PixelKeys::kMaxDims)
-    key = cache_->keys(d);
-  else
-    PixelKeys::compute(pixel_key_, d, local);
+  const uint64_t* key = keys_of(d, local);
   // The index shuffle of pair d (raw_2d), so that this pair and pair d are one point of
   // the same net; the scrambles of dimensions 2j and 2j + 1 from keys of their own.
-  uint32_t idx = sobol_dim0(scramble_reversed(rev_index_, uint32_t(key[0])));
+  uint32_t idx = shuffled_index(key);
   uint64_t s = mix64(key[1] + j);
-  uint32_t x = sobol_dim0(scramble_reversed(apply(kReversed[2 * j], idx), uint32_t(s)));
-  uint32_t y = sobol_dim0(scramble_reversed(apply(kReversed[2 * j + 1], idx), uint32_t(s >> 32)));
+  uint32_t x = sobol_dim0(scramble_reversed(sobol_reversed(2 * j, idx), uint32_t(s)));
+  uint32_t y = sobol_dim0(scramble_reversed(sobol_reversed(2 * j + 1, idx), uint32_t(s >> 32)));
   if (k != 0) {
     uint64_t h = hash_values(pixel_key_, d, j, k, 0x10147u);
     x ^= uint32_t(h);

@@ -36,9 +36,9 @@ uint32_t owen_scramble(uint32_t v, uint32_t seed);
 inline float to_unit_float(uint32_t v) { return float(v >> 8) * 0x1p-24f; }
 
 namespace detail {
-/// Dimension 1's generator matrix, bit-reversed, a byte at a time (sampler.cpp): entry
-/// [k][b] is the reversed xor of the direction numbers of the set bits of byte b at k.
-extern const std::array<std::array<uint32_t, 256>, 4> kDim1Reversed;
+/// Sobol' dimensions 0-5 a byte at a time, bit-reversed (sampler.cpp): entry [d][k][b] is
+/// the reversed xor of dimension d's direction numbers of the set bits of byte b at k.
+extern const std::array<std::array<std::array<uint32_t, 256>, 4>, 6> kSobolReversed;
 /// Nested scramble in the bit-reversed domain (bit k flipped by a function of bits 0..k-1
 /// only), keyed by an already well-mixed seed.
 inline uint32_t scramble_reversed(uint32_t x, uint32_t s) {
@@ -50,9 +50,10 @@ inline uint32_t scramble_reversed(uint32_t x, uint32_t s) {
   x ^= x * 0x8d22f6e6u;
   return x;
 }
-inline uint32_t sobol_dim1_reversed(uint32_t i) {
-  return kDim1Reversed[0][i & 0xffu] ^ kDim1Reversed[1][(i >> 8) & 0xffu] ^ kDim1Reversed[2][(i >> 16) & 0xffu] ^
-         kDim1Reversed[3][i >> 24];
+/// Sobol' dimension d of index i, bit-reversed (its scrambling domain).
+inline uint32_t sobol_reversed(uint32_t d, uint32_t i) {
+  const auto& t = kSobolReversed[d];
+  return t[0][i & 0xffu] ^ t[1][(i >> 8) & 0xffu] ^ t[2][(i >> 16) & 0xffu] ^ t[3][i >> 24];
 }
 }  // namespace detail
 
@@ -119,20 +120,27 @@ class Sampler {
   /// dozens per path).
   void raw_2d(uint32_t d, uint32_t& x, uint32_t& y) const {
     uint64_t local[2];
-    const uint64_t* key = local;
-    if (cache_ && d < PixelKeys::kMaxDims) [[likely]]
-      key = cache_->keys(d);
-    else
-      PixelKeys::compute(pixel_key_, d, local);
-    // Shuffle the index per pair (decorrelates the pairs): a nested scramble of the index
-    // read as an integer, i.e. in the reversed domain of its bit-reversal. For the first 2^m
-    // indices the high bits change by a common constant (a digital shift of the net) and the
-    // low bits are permuted, so each prefix stays a (0,m,2)-net. Then scramble each
-    // coordinate in its own reversed domain: for x (dimension 0, the bit reversal of the
-    // index) that is the shuffled index itself; for y the reversed dimension-1 matrix.
-    uint32_t idx = sobol_dim0(detail::scramble_reversed(rev_index_, uint32_t(key[0])));
+    const uint64_t* key = keys_of(d, local);
+    // Scramble each coordinate in its own reversed domain: for x (dimension 0, the bit
+    // reversal of the index) that is the shuffled index itself; for y the reversed
+    // dimension-1 matrix.
+    uint32_t idx = shuffled_index(key);
     x = sobol_dim0(detail::scramble_reversed(idx, uint32_t(key[0] >> 32)));
-    y = sobol_dim0(detail::scramble_reversed(detail::sobol_dim1_reversed(idx), uint32_t(key[1])));
+    y = sobol_dim0(detail::scramble_reversed(detail::sobol_reversed(1, idx), uint32_t(key[1])));
+  }
+  /// The scrambling keys of pair d (the pixel's cache, or computed into `local`).
+  const uint64_t* keys_of(uint32_t d, uint64_t local[2]) const {
+    if (cache_ && d < PixelKeys::kMaxDims) [[likely]]
+      return cache_->keys(d);
+    PixelKeys::compute(pixel_key_, d, local);
+    return local;
+  }
+  /// The sample index shuffled for the pair with keys `key` (decorrelates the pairs): a
+  /// nested scramble of the index read as an integer, i.e. in the reversed domain of its
+  /// bit-reversal. For the first 2^m indices the high bits change by a common constant (a
+  /// digital shift of the net) and the low bits are permuted, so each prefix stays a net.
+  uint32_t shuffled_index(const uint64_t* key) const {
+    return sobol_dim0(detail::scramble_reversed(rev_index_, uint32_t(key[0])));
   }
   uint64_t pixel_key_;
   uint32_t index_;

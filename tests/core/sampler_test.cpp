@@ -59,7 +59,18 @@ TEST(Sobol, FirstSixDimensionsAreNetsWithinSobolsBound) {
   // degrees of their primitive polynomials less one each (x for van der Corput, x + 1,
   // x^2 + x + 1, x^3 + x + 1, x^3 + x^2 + 1, x^4 + x + 1): 0, 0, 1, 2, 2, 3. Wrong direction
   // numbers (an even m_i, a polynomial that is not primitive) break it.
-  for (uint32_t i = 0; i < 300; ++i) ASSERT_EQ(sobol_dim(1, i), sobol_dim1(i)) << i;
+  // Dimension 1 against its direction numbers computed here: the rows of Pascal's triangle
+  // mod 2 (x + 1), v_0 = 1/2, v_k = v_{k-1} xor v_{k-1} / 2, xor-ed over the index's bits.
+  uint32_t pascal[32];
+  pascal[0] = 1u << 31;
+  for (int k = 1; k < 32; ++k) pascal[k] = pascal[k - 1] ^ (pascal[k - 1] >> 1);
+  for (uint32_t i = 0; i < 300; ++i) {
+    uint32_t expect = 0;
+    for (int k = 0; k < 32; ++k)
+      if (i & (1u << k)) expect ^= pascal[k];
+    ASSERT_EQ(sobol_dim(1, i), expect) << i;
+    ASSERT_EQ(sobol_dim1(i), expect) << i;
+  }
   for (uint32_t i = 0; i < 300; ++i) ASSERT_EQ(sobol_dim(0, i), sobol_dim0(i)) << i;
   const int t_of[6] = {0, 0, 1, 2, 2, 3};
   for (int m : {4, 6, 8, 10}) {
@@ -182,7 +193,9 @@ TEST(Sampler, JointPairsAreOneNetWithTheirFirstPair) {
         }
         EXPECT_TRUE(is_net(joint, m, 3)) << "m=" << m << " px=" << px << " k=" << k;
         EXPECT_FALSE(is_net(padded, m, 3)) << "m=" << m << " px=" << px << " k=" << k;
-        if (m == 10) EXPECT_TRUE(is_net(third, m, 8)) << "px=" << px << " k=" << k;  // Sobol's bound for six
+        if (m == 10) {  // Sobol's bound for six
+          EXPECT_TRUE(is_net(third, m, 8)) << "px=" << px << " k=" << k;
+        }
         // The second pair alone: Sobol' dimensions 2-3 are a (3,m,2)-net (degrees 2 and 3).
         std::vector<std::vector<float>> sec;
         for (const Vec2& v : second) sec.push_back({v.x, v.y});
