@@ -45,11 +45,13 @@ Projected project(Vec3 xo, const Frame& frame, Vec3 xi) {
 
 bool inside_sphere(const Projected& p, float rmax) { return p.d2 <= rmax * rmax * (1 + kSphereSlack); }
 
-// The channel probability of a strategy: uniform over the active channels (`mis`), or 1 for
-// the probe's own channel and 0 for the others (`each`, `only` >= 0).
-float strategy_channel_probability(const RgbProfile& profile, int c, const ProbeOptions& o, int only) {
-  if (o.channels == ProbeChannels::each) return c == only && profile.active(c) ? 1.0f : 0.0f;
-  return channel_probability(profile, c);
+// The channel probabilities of the strategies: channel_probabilities (`mis`), or 1 for the
+// probe's own channel and 0 for the others (`each`, `only` >= 0).
+std::array<float, 3> strategy_channel_probabilities(const RgbProfile& profile, const ProbeOptions& o, int only) {
+  if (o.channels != ProbeChannels::each) return channel_probabilities(profile);
+  std::array<float, 3> p{0, 0, 0};
+  if (only >= 0 && only < 3 && profile.active(only)) p[size_t(only)] = 1;
+  return p;
 }
 
 // Visits every strategy s = (axis, channel, lobe) with a nonzero selection probability
@@ -57,13 +59,14 @@ float strategy_channel_probability(const RgbProfile& profile, int c, const Probe
 template <class F>
 void for_each_strategy(const Frame& frame, const RgbProfile& profile, const Projected& p, Vec3 ni,
                        const ProbeOptions& o, int only, const F& visit) {
+  const std::array<float, 3> pcs = strategy_channel_probabilities(profile, o, only);
   for (int a = 0; a < 3; ++a) {
     float pa = axis_probability(a, o);
     if (pa == 0) continue;
     float cos_a = std::abs(dot(frame_axis(frame, a), ni));
     float r = std::sqrt(p.r2[a]);
     for (int c = 0; c < 3; ++c) {
-      float pc = strategy_channel_probability(profile, c, o, only);
+      float pc = pcs[size_t(c)];
       if (pc == 0) continue;
       const ChannelProfile& ch = profile.channels[c];
       for (int k = 0; k < int(ch.lobes.size()); ++k) {
@@ -77,8 +80,7 @@ void for_each_strategy(const Frame& frame, const RgbProfile& profile, const Proj
 
 }  // namespace
 
-float channel_probability(const RgbProfile& profile, int c) {
-  if (!profile.active(c)) return 0;
+std::array<float, 3> channel_probabilities(const RgbProfile& profile) {
   float sum = 0;
   bool valid = true;
   for (int k = 0; k < 3; ++k) {
@@ -89,8 +91,16 @@ float channel_probability(const RgbProfile& profile, int c) {
   }
   // why uniform otherwise: every active channel needs probes of its own (another channel's
   // sphere may not reach where its profile does), so none may have a zero weight.
-  if (!valid || !(sum > 0) || !std::isfinite(sum)) return 1.0f / float(profile.active_count());
-  return profile.channel_weight[c] / sum;
+  const bool uniform = !valid || !(sum > 0) || !std::isfinite(sum);
+  std::array<float, 3> p{0, 0, 0};
+  for (int c = 0; c < 3; ++c)
+    if (profile.active(c))
+      p[size_t(c)] = uniform ? 1.0f / float(profile.active_count()) : profile.channel_weight[c] / sum;
+  return p;
+}
+
+float channel_probability(const RgbProfile& profile, int c) {
+  return c >= 0 && c < 3 ? channel_probabilities(profile)[size_t(c)] : 0.0f;
 }
 
 Rgb spread_channel_weights(const RgbProfile& profile) {
@@ -171,10 +181,11 @@ std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, cons
   } else {
     // Channel: by channel_probability, reusing u.
     DERMIS_CHECK(channel < 0);
+    const std::array<float, 3> pcs = channel_probabilities(profile);
     double lo = 0, sel_lo = 0, sel_p = 0;
     seg.channel = -1;
     for (int c = 0; c < 3; ++c) {
-      double pc = channel_probability(profile, c);
+      double pc = pcs[size_t(c)];
       if (!(pc > 0)) continue;
       // the last channel with a probability takes what rounding leaves above the sum
       seg.channel = c;
@@ -229,8 +240,9 @@ float probe_disk_density(Vec3 xo, const Frame& frame, const RgbProfile& profile,
   if (!inside_sphere(p, probe_sphere_radius(profile, channel, o))) return 0;
   float r = std::sqrt(p.r2[axis]);
   float sum = 0;
+  const std::array<float, 3> pcs = strategy_channel_probabilities(profile, o, channel);
   for (int c = 0; c < 3; ++c) {
-    float pc = strategy_channel_probability(profile, c, o, channel);
+    float pc = pcs[size_t(c)];
     if (pc == 0) continue;
     const ChannelProfile& ch = profile.channels[c];
     float lobes = 0;

@@ -25,6 +25,7 @@
 /// probe_pdf(xi) = sum_s P_s q_s(xi), so E[sum_hits g(xi) / probe_pdf(xi)] is the integral
 /// of g over the surface inside the Rmax sphere, however many times a probe crosses it.
 
+#include <array>
 #include <optional>
 #include <span>
 
@@ -54,8 +55,8 @@ enum class MisHeuristic { balance, power };
 /// material and the integrator.
 enum class ProbeHits { all, one };
 /// How the colour channels share the probes. `mis` (King et al.): one probe per sample, its
-/// channel chosen among the active ones (uniformly in the seed; ChannelWeights), every hit weighted for all channels by
-/// MIS over the channels' profiles, in the one sphere of RgbProfile::rmax(). `each` goes
+/// channel chosen among the active ones (uniformly in the seed; ChannelWeights), every hit
+/// weighted for all channels by MIS over the channels' profiles, in the one sphere of RgbProfile::rmax(). `each` goes
 /// beyond the seed: one probe per active channel per sample, each channel estimated from its
 /// own probe's hits only (MIS over the axes and that channel's lobes), in that channel's own
 /// sphere (ChannelProfile::rmax()). Where the surface is flat within the radius a channel's
@@ -147,6 +148,8 @@ inline float axis_probability(int axis, ProbeAxes axes) {
 /// Why not by albedo: a dark channel still needs its own radius sampled, and its variance
 /// is not smaller for having a low albedo.
 float channel_probability(const RgbProfile& profile, int c);
+/// channel_probability of the three channels, computed once.
+std::array<float, 3> channel_probabilities(const RgbProfile& profile);
 /// The `spread` channel weights of `profile`: rmax_c^0.4 of each active channel relative to
 /// the widest (ChannelWeights), 0 for the inactive ones.
 Rgb spread_channel_weights(const RgbProfile& profile);
