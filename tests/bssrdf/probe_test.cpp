@@ -380,6 +380,17 @@ std::array<MeanVar, 3> reference(const Scene& s, const RgbProfile& p, int64_t n,
 const char* name_of(ProbeAxes a) { return a == ProbeAxes::mis ? "axes=mis" : "axes=normal"; }
 const char* name_of(LobeSampling l) { return l == LobeSampling::mis ? "lobes=mis" : "lobes=widest"; }
 
+// E[sum 1/pdf] against the area inside the sphere, and every channel's estimate, with all
+// hits shaded and with one chosen, against the reference.
+void expect_area_and_reference(const Estimates& e, double area, const std::array<MeanVar, 3>& ref,
+                               const std::string& what) {
+  EXPECT_TRUE(agrees(e.area, area, 0)) << what << ": E[sum 1/pdf] against the area " << area;
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_TRUE(agrees(e.all[c], ref[c].mean, ref[c].std_error())) << what << " hits=all channel " << c;
+    EXPECT_TRUE(agrees(e.one[c], ref[c].mean, ref[c].std_error())) << what << " hits=one channel " << c;
+  }
+}
+
 class ProbeEstimators : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ProbeEstimators, AreaAndUnbiasedForEveryOption) {
@@ -402,11 +413,7 @@ TEST_P(ProbeEstimators, AreaAndUnbiasedForEveryOption) {
         std::string what =
             s.name + " " + name_of(axes) + " " + name_of(lobes) + (h == MisHeuristic::power ? " power" : " balance");
         Estimates e = run_probes(s, p, o, n, seed++);
-        EXPECT_TRUE(agrees(e.area, area, 0)) << what << ": E[sum 1/pdf] against the area " << area;
-        for (int c = 0; c < 3; ++c) {
-          EXPECT_TRUE(agrees(e.all[c], ref[c].mean, ref[c].std_error())) << what << " hits=all channel " << c;
-          EXPECT_TRUE(agrees(e.one[c], ref[c].mean, ref[c].std_error())) << what << " hits=one channel " << c;
-        }
+        expect_area_and_reference(e, area, ref, what);
         // The same check where the pdf's rim is well sampled (tighter standard error).
         Estimates rim = run_probes(s, rim_profile, o, n, seed++);
         EXPECT_TRUE(agrees(rim.area, rim_area, 0)) << what << ": rim-heavy profile, E[sum 1/pdf] against " << rim_area;
@@ -436,11 +443,7 @@ TEST_P(ProbeEstimators, AreaAndUnbiasedForOtherNormalProbabilities) {
       o.heuristic = h;
       std::string what = s.name + " p_n " + std::to_string(pn) + (h == MisHeuristic::power ? " power" : " balance");
       Estimates e = run_probes(s, p, o, 300000, seed++);
-      EXPECT_TRUE(agrees(e.area, area, 0)) << what << ": E[sum 1/pdf] against the area " << area;
-      for (int c = 0; c < 3; ++c) {
-        EXPECT_TRUE(agrees(e.all[c], ref[c].mean, ref[c].std_error())) << what << " hits=all channel " << c;
-        EXPECT_TRUE(agrees(e.one[c], ref[c].mean, ref[c].std_error())) << what << " hits=one channel " << c;
-      }
+      expect_area_and_reference(e, area, ref, what);
     }
 }
 
@@ -462,11 +465,7 @@ TEST_P(ProbeEstimators, AreaAndUnbiasedWithChannelWeights) {
       std::string what = s.name + " weights " + std::to_string(w.r) + "," + std::to_string(w.g) + "," +
                          std::to_string(w.b) + (h == MisHeuristic::power ? " power" : " balance");
       Estimates e = run_probes(s, pw, o, 300000, seed++);
-      EXPECT_TRUE(agrees(e.area, area, 0)) << what << ": E[sum 1/pdf] against the area " << area;
-      for (int c = 0; c < 3; ++c) {
-        EXPECT_TRUE(agrees(e.all[c], ref[c].mean, ref[c].std_error())) << what << " hits=all channel " << c;
-        EXPECT_TRUE(agrees(e.one[c], ref[c].mean, ref[c].std_error())) << what << " hits=one channel " << c;
-      }
+      expect_area_and_reference(e, area, ref, what);
     }
 }
 
