@@ -97,10 +97,6 @@ RTCGeometry make_triangles(const TriangleMesh& m, size_t& bytes) {
   return g;
 }
 
-RTCGeometry make_instance(RTCScene child, const std::vector<Trs>& steps) {
-  return make_embree_instance(embree_device(), child, steps);
-}
-
 void to_embree(const Ray& r, RTCRay& er, HitScope scope = HitScope::Surfaces) {
   er.org_x = r.o.x;
   er.org_y = r.o.y;
@@ -230,7 +226,7 @@ uint32_t Accel::add_instance(TriangleMesh mesh, std::vector<Trs> steps) {
   rtcAttachGeometryByID(local, g, 0);
   rtcCommitScene(local);
   check_embree("building an instanced mesh");
-  RTCGeometry inst = make_instance(local, steps);
+  RTCGeometry inst = make_embree_instance(embree_device(), local, steps);
   // Conservative world bounds: the object's bounds at each step.
   for (const Trs& t : steps) {
     Transform xf = t.transform();
@@ -281,7 +277,7 @@ void Accel::commit() {
         rtcSetSceneFlags(o.probe_local, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
         rtcAttachGeometryByID(o.probe_local, o.triangles, 0);
         rtcCommitScene(o.probe_local);
-        o.probe_top = make_instance(o.probe_local, o.steps);
+        o.probe_top = make_embree_instance(embree_device(), o.probe_local, o.steps);
       }
       top = o.probe_top;
     }

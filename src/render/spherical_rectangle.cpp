@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace dermis {
 
@@ -62,8 +63,7 @@ SphericalRectangle::SphericalRectangle(Vec3 o, const Edges& e) {
   auto dotd = [&](double ax, double ay, double bx, double by) { return ax * bx + ay * by + z0 * z0; };
   // Triangle (v00, v10, v11): v00 . (v10 x v11) = z0 (x1 - x0)(y1 - y0) up to sign; the same
   // for (v00, v11, v01).
-  const double area2 = std::abs(z0 * (x1_ - x0_) * (y1_ - y0_));
-  const double n1 = area2, n2 = area2;
+  const double n = std::abs(z0 * (x1_ - x0_) * (y1_ - y0_));  // both triangles' numerator
   const double d1 = l00 * l10 * l11 + dotd(x0_, y0_, x1_, y0_) * l11 + dotd(x0_, y0_, x1_, y1_) * l10 +
                     dotd(x1_, y0_, x1_, y1_) * l00;
   const double d2 = l00 * l11 * l01 + dotd(x0_, y0_, x1_, y1_) * l01 + dotd(x0_, y0_, x0_, y1_) * l11 +
@@ -71,8 +71,8 @@ SphericalRectangle::SphericalRectangle(Vec3 o, const Edges& e) {
   // Each triangle's half angle W/2 is the argument of d + i n; the two add as the product's
   // argument, one atan2 for both (n >= 0 and the sum is at most pi: a rectangle seen from one
   // side subtends at most 2 pi).
-  double half = std::atan2(n1 * d2 + n2 * d1, d1 * d2 - n1 * n2);
-  if (half < 0) half += 2 * 3.14159265358979323846;  // a sum at pi with its sine rounded below 0
+  double half = std::atan2(n * d2 + n * d1, d1 * d2 - n * n);
+  if (half < 0) half += 2 * std::numbers::pi;  // a sum at pi with its sine rounded below 0
   S_ = 2 * half;
 }
 
