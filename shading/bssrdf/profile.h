@@ -123,8 +123,8 @@ struct RgbProfile {
   std::array<ChannelProfile, 3> channels;
   Rgb albedo;
   /// Relative probabilities of choosing each active channel for a probe (channel_probability
-  /// normalizes them over the active channels); equal unless set (Material sets the
-  /// variance-minimizing ones of its profile: channel_selection_weights).
+  /// normalizes them over the active channels); equal unless set (Material sets the spread
+  /// ones of ChannelWeights: spread_channel_weights).
   Rgb channel_weight{1, 1, 1};
 
   /// albedo[c] * channels[c].eval(r) for each channel (1/length^2).

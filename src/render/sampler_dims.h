@@ -20,8 +20,9 @@ inline constexpr uint32_t kCameraDims = uint32_t(CameraDim::count);
 /// Pairs of one bounce.
 enum class BounceDim : uint32_t {
   branch = 0,    ///< x: BSDF lobe, or coat vs subsurface; y: which probe hit the path continues from
-  light = 1,     ///< the light sample's position (first shaded probe hit: later hits use shifted copies)
-  scatter = 2,   ///< the BSDF or exit-lobe direction
+  light = 1,     ///< the light sample's position at a BSDF vertex, and the coat's (shifted) at a
+                 ///< subsurface entry; a subsurface exit's are the probe's joint pairs (below)
+  scatter = 2,   ///< the BSDF or coat direction (a subsurface exit's: the probe's joint pair 2)
   roulette = 3,  ///< x: Russian roulette
   probe = 4,     ///< the probe: x axis/channel/lobe/radius, y angle (split axes: shifted copies 1, 2);
                  ///< its joint pairs 1 and 2 (BounceSampler::joint) are the exit's light samples

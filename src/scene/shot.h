@@ -151,8 +151,9 @@ struct SubsurfaceDesc {
   BoundaryKind boundary = BoundaryKind::fresnel;
   /// probe_axes, probe_hits, probe_channels, probe_channel_weights, lobe_sampling, mis,
   /// probe_normal_probability. The material's defaults differ from the seed's: p_n from the
-  /// curvature (3/4 where a number is asked for), channels by spread and the power heuristic (ProbeOptions::kMaterialNormalProbability,
-  /// kMaterialHeuristic, adaptive_normal_probability).
+  /// curvature (3/4 where a number is asked for), channels by spread and the power heuristic
+  /// (ProbeOptions::kMaterialNormalProbability, kMaterialHeuristic, ChannelWeights::spread,
+  /// adaptive_normal_probability).
   ProbeOptions options{.heuristic = ProbeOptions::kMaterialHeuristic,
                        .channel_weights = ChannelWeights::spread,
                        .normal_probability = ProbeOptions::kMaterialNormalProbability,
