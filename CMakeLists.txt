@@ -17,6 +17,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 
 add_compile_options(-Wall -Wextra)
+# why -fno-math-errno: nothing reads errno after a math call, and without it every std::sqrt
+# (and lrint, and the like) is followed by a NaN check and a branch to the library call that
+# would set errno; the results are the same bits either way.
+add_compile_options(-fno-math-errno)
 if(DERMIS_SANITIZE)
   # why -fno-sanitize=vptr: the dynamic-type check of every member call and cast through a
   # polymorphic pointer costs a seventh of the instrumented build's compile time, and the

@@ -89,15 +89,20 @@ Lobe Lobe::burley(float d, float cdf_fraction) {
   DERMIS_CHECK(cdf_fraction > 0 && cdf_fraction < 1);
   // why remembered: a textured albedo builds a profile per shading point, always with the
   // same fraction; its inverse CDF (asinh, sinh, log) was a visible part of that cost.
+  // The mass kept is the CDF at the unrounded x: rounding rmax to float moves the edge by
+  // 6e-8 of itself, where the density is 1e-3 of its peak, so the two masses differ by
+  // about 1e-10 (the CDF's two exponentials per lobe are saved).
   struct Memo {
     float fraction = -1;
-    double x = 0;
+    double x = 0, kept = 0;
   };
   thread_local Memo memo;
-  if (memo.fraction != cdf_fraction) memo = {cdf_fraction, burley_inverse_cdf_x(cdf_fraction)};
+  if (memo.fraction != cdf_fraction) {
+    const double x = burley_inverse_cdf_x(cdf_fraction);
+    memo = {cdf_fraction, x, burley_cdf_x(x)};
+  }
   float rmax = float(double(d) * memo.x);
-  double kept = burley_cdf_x(double(rmax) / double(d));
-  return Lobe(LobeKind::burley, d, rmax, kept);
+  return Lobe(LobeKind::burley, d, rmax, memo.kept);
 }
 
 float Lobe::eval_untruncated(float r) const {
