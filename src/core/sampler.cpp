@@ -8,23 +8,24 @@ namespace dermis {
 
 namespace {
 
-/// Dimensions 0-5 of Sobol's sequence: the generator matrices' columns from each dimension's
+/// Dimensions 0-7 of Sobol's sequence: the generator matrices' columns from each dimension's
 /// primitive polynomial (degree s, inner coefficients a as bits, most significant first) and
 /// initial direction numbers m_1..m_s (S. Joe and F. Y. Kuo, "Constructing Sobol sequences
-/// with better two-dimensional projections", SIAM J. Sci. Comput. 2008: dimensions 2-6 of
+/// with better two-dimensional projections", SIAM J. Sci. Comput. 2008: dimensions 2-8 of
 /// their table, dimension 1 being van der Corput's). Dimension 1's are the rows of Pascal's
 /// triangle mod 2 (x + 1: each the previous one xor-ed with itself shifted right by one).
-using Columns = std::array<std::array<uint32_t, 32>, 6>;
+using Columns = std::array<std::array<uint32_t, 32>, 8>;
 constexpr Columns make_columns() {
   struct Poly {
     int s;
     uint32_t a;
-    uint32_t m[4];
+    uint32_t m[5];
   };
-  const Poly polys[5] = {{1, 0, {1}}, {2, 1, {1, 3}}, {3, 1, {1, 3, 1}}, {3, 2, {1, 1, 1}}, {4, 1, {1, 1, 3, 3}}};
+  const Poly polys[7] = {{1, 0, {1}}, {2, 1, {1, 3}}, {3, 1, {1, 3, 1}}, {3, 2, {1, 1, 1}}, {4, 1, {1, 1, 3, 3}},
+                         {4, 4, {1, 3, 5, 13}}, {5, 2, {1, 1, 5, 5, 17}}};
   Columns v{};
   for (int k = 0; k < 32; ++k) v[0][k] = 1u << (31 - k);
-  for (int d = 1; d < 6; ++d) {
+  for (int d = 1; d < 8; ++d) {
     const Poly& p = polys[d - 1];
     uint64_t m[33] = {};
     for (int i = 1; i <= p.s; ++i) m[i] = p.m[i - 1];
@@ -55,9 +56,9 @@ constexpr ByteTable make_bytes(int d) {
     }
   return t;
 }
-constexpr std::array<ByteTable, 6> make_reversed() {
-  std::array<ByteTable, 6> t{};
-  for (int d = 0; d < 6; ++d) t[size_t(d)] = make_bytes(d);
+constexpr std::array<ByteTable, 8> make_reversed() {
+  std::array<ByteTable, 8> t{};
+  for (int d = 0; d < 8; ++d) t[size_t(d)] = make_bytes(d);
   return t;
 }
 
@@ -69,7 +70,7 @@ using detail::sobol_reversed;
 namespace detail {
 // Constant-initialized: the inline raw_2d reads it with no static initialization order to
 // depend on.
-constexpr std::array<std::array<std::array<uint32_t, 256>, 4>, 6> kSobolReversed = make_reversed();
+constexpr std::array<std::array<std::array<uint32_t, 256>, 4>, 8> kSobolReversed = make_reversed();
 }  // namespace detail
 
 uint32_t sobol_dim1(uint32_t i) { return sobol_dim(1, i); }

@@ -24,8 +24,8 @@ constexpr uint32_t sobol_dim0(uint32_t i) {
 }
 /// Sobol' dimension 1 (primitive polynomial x + 1) of index i as a 32-bit fraction.
 uint32_t sobol_dim1(uint32_t i);
-/// Sobol' dimension d (0 to 5) of index i as a 32-bit fraction (Joe and Kuo's primitive
-/// polynomials and initial direction numbers for the first six dimensions).
+/// Sobol' dimension d (0 to 7) of index i as a 32-bit fraction (Joe and Kuo's primitive
+/// polynomials and initial direction numbers for the first eight dimensions).
 uint32_t sobol_dim(uint32_t d, uint32_t i);
 /// Nested uniform (Owen) scramble of a 32-bit fraction keyed by `seed`: each bit is
 /// flipped by a hash of the bits above it.
@@ -36,9 +36,9 @@ uint32_t owen_scramble(uint32_t v, uint32_t seed);
 inline float to_unit_float(uint32_t v) { return float(v >> 8) * 0x1p-24f; }
 
 namespace detail {
-/// Sobol' dimensions 0-5 a byte at a time, bit-reversed (sampler.cpp): entry [d][k][b] is
+/// Sobol' dimensions 0-7 a byte at a time, bit-reversed (sampler.cpp): entry [d][k][b] is
 /// the reversed xor of dimension d's direction numbers of the set bits of byte b at k.
-extern const std::array<std::array<std::array<uint32_t, 256>, 4>, 6> kSobolReversed;
+extern const std::array<std::array<std::array<uint32_t, 256>, 4>, 8> kSobolReversed;
 /// Nested scramble in the bit-reversed domain (bit k flipped by a function of bits 0..k-1
 /// only), keyed by an already well-mixed seed.
 inline uint32_t scramble_reversed(uint32_t x, uint32_t s) {
@@ -103,13 +103,13 @@ class Sampler {
   /// pixel's samples (unlike extra_2d) while the copies differ from each other: for k uses of
   /// one decision per sample, e.g. the light sample of the k-th probe hit.
   Vec2 shifted_2d(uint32_t d, uint32_t k) const;
-  /// Pair j (0, 1 or 2) of a 6D Owen-scrambled Sobol' point whose first pair is pair d:
-  /// j = 0 is shifted_2d(d, k) itself, j = 1 and 2 are Sobol' dimensions 2-3 and 4-5 of
-  /// the same shuffled index, each dimension with its own scramble, shifted for k != 0 by a
-  /// key common to the pixel's samples as shifted_2d is. For decisions that multiply, e.g.
-  /// a subsurface probe and the light sample at its exit: pairs padded independently
-  /// stratify each decision alone, while their product's interaction converges as plain
-  /// Monte Carlo; as one 4D/6D net the interaction is stratified too.
+  /// Pair j (0 to 3) of an 8D Owen-scrambled Sobol' point whose first pair is pair d:
+  /// j = 0 is shifted_2d(d, k) itself, j = 1, 2 and 3 are Sobol' dimensions 2-3, 4-5 and
+  /// 6-7 of the same shuffled index, each dimension with its own scramble, shifted for
+  /// k != 0 by a key common to the pixel's samples as shifted_2d is. For decisions that
+  /// multiply, e.g. a subsurface probe and the light sample at its exit: pairs padded
+  /// independently stratify each decision alone, while their product's interaction
+  /// converges as plain Monte Carlo; as one net the interaction is stratified too.
   Vec2 joint_2d(uint32_t d, uint32_t j, uint32_t k) const;
   uint32_t dimension() const { return dim_; }
 

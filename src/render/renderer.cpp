@@ -13,6 +13,7 @@
 #include "src/core/sampler.h"
 #include "src/render/film.h"
 #include "src/render/integrator.h"
+#include "src/render/sampler_dims.h"
 
 namespace dermis {
 
@@ -62,10 +63,9 @@ void sample_pixel(const RenderScene& s, const FilterSampler& filter, const Pixel
     // The lens and shutter pairs are drawn only when used (their dimensions stay reserved).
     sampler.set_dimension(uint32_t(CameraDim::lens));
     Vec2 u_lens = s.camera->has_lens() ? sampler.next_2d() : Vec2{0.5f, 0.5f};
-    // The shutter time: the third dimension of a 4D net with the filter pair (a moving edge
-    // is a function of position and time together, whose interaction padded pairs leave
-    // unstratified). Its own pair (CameraDim::time) stays reserved.
-    float u_time = s.camera->blurs() ? sampler.joint_2d(uint32_t(CameraDim::filter), 1, 0).x : 0.5f;
+    // The shutter time: from the first vertex's net (shutter_time_sample), whose other pairs
+    // the first hit samples at the point the time moved it to.
+    float u_time = s.camera->blurs() ? shutter_time_sample(sampler) : 0.5f;
     Ray ray = s.camera->generate_ray({float(x) + 0.5f + off.x, float(y) + 0.5f + off.y}, u_lens, u_time);
     PathResult r = trace_path(s, ray, sampler);
     // A non-finite sample is a bug upstream; drop it rather than poison the pixel.

@@ -13,27 +13,43 @@
 
 namespace dermis {
 
-/// Camera sample pairs: pixel filter, lens, shutter time.
+/// Camera sample pairs: pixel filter, lens, shutter time (reserved: the time is drawn from
+/// the first vertex's net, kShutterTimePair).
 enum class CameraDim : uint32_t { filter = 0, lens = 1, time = 2, count };
 inline constexpr uint32_t kCameraDims = uint32_t(CameraDim::count);
 
 /// Pairs of one bounce.
 enum class BounceDim : uint32_t {
   branch = 0,    ///< x: BSDF lobe, or coat vs subsurface; y: which probe hit the path continues from
-  light = 1,     ///< the light sample's position at a BSDF vertex, and the coat's (shifted) at a
-                 ///< subsurface entry; a subsurface exit's are the probe's joint pairs (below)
-  scatter = 2,   ///< the BSDF or coat direction (a subsurface exit's: the probe's joint pair 2)
+  light = 1,     ///< the light sample at a BSDF vertex (but the first of a blurred frame: the net's
+                 ///< pair 1, below), and the coat's (shifted) at a subsurface entry
+  scatter = 2,   ///< the BSDF or coat direction (the same exception)
   roulette = 3,  ///< x: Russian roulette
-  probe = 4,     ///< the probe: x axis/channel/lobe/radius, y angle (split axes: shifted copies 1, 2);
-                 ///< its joint pairs 1 and 2 (BounceSampler::joint) are the exit's light samples
-                 ///< and continuation direction at a subsurface vertex, in place of `light` and
-                 ///< `scatter`: one 6D net, so that the product of a probe's hit weight and what
-                 ///< its exit receives is stratified, not only each factor
+  /// The vertex's net (BounceSampler::joint: one 8D Owen-scrambled Sobol' point):
+  /// - pair 0: a subsurface entry's probe: x axis/channel/lobe/radius, y angle (split axes:
+  ///   shifted copies 1, 2);
+  /// - pair 1: the light sample at a subsurface exit (probe hit k: copy k), and at the first
+  ///   BSDF vertex of a blurred frame;
+  /// - pair 2: the exit's continuation direction, and that vertex's BSDF direction;
+  /// - pair 3, at bounce 0 only: x is the camera's shutter time (kShutterTimePair).
+  /// Decisions that multiply are one net, so their interaction is stratified, not only each
+  /// factor: the probe's hit weight and what its exit receives; and, on moving objects, the
+  /// shutter time (which moves the first hit) and what the first vertex samples there.
+  probe = 4,
   pick = 5,      ///< x: which light (NEE); y: the probe hit kept by `probe_hits: one`
   count
 };
 inline constexpr uint32_t kDimsPerBounce = 6;
 static_assert(uint32_t(BounceDim::count) <= kDimsPerBounce, "a bounce uses more pairs than it owns");
+
+/// The shutter time is pair 3 of bounce 0's net (BounceDim::probe), x: joint with the
+/// probe, the light sample and the direction at the first vertex, which the time moves on a
+/// moving object (with the time padded, or joint with the pixel filter only, that product
+/// converges at the Monte Carlo rate: bench/cycles/RESULTS.md step 10).
+inline constexpr uint32_t kShutterTimePair = 3;
+inline float shutter_time_sample(const Sampler& s) {
+  return s.joint_2d(kCameraDims + uint32_t(BounceDim::probe), kShutterTimePair, 0).x;
+}
 
 /// The dimensions of one bounce of one path sample.
 class BounceSampler {

@@ -54,11 +54,12 @@ bool is_net(const std::vector<std::vector<float>>& pts, int m, int t) {
   return rec(0, m - t);
 }
 
-TEST(Sobol, FirstSixDimensionsAreNetsWithinSobolsBound) {
-  // Sobol's bound: the first s dimensions form a (t,s)-sequence with t the sum of the
-  // degrees of their primitive polynomials less one each (x for van der Corput, x + 1,
-  // x^2 + x + 1, x^3 + x + 1, x^3 + x^2 + 1, x^4 + x + 1): 0, 0, 1, 2, 2, 3. Wrong direction
-  // numbers (an even m_i, a polynomial that is not primitive) break it.
+TEST(Sobol, FirstEightDimensionsAreNetsWithinSobolsBound) {
+  // Sobol's bound: the first s dimensions (or any set of them) form a (t,s)-sequence with t
+  // the sum of the degrees of their primitive polynomials less one each (x for van der
+  // Corput, x + 1, x^2 + x + 1, x^3 + x + 1, x^3 + x^2 + 1, x^4 + x + 1, x^4 + x^3 + 1,
+  // x^5 + x^2 + 1): 0, 0, 1, 2, 2, 3, 3, 4. Wrong direction numbers (an even m_i, a
+  // polynomial that is not primitive) break it.
   // Dimension 1 against its direction numbers computed here: the rows of Pascal's triangle
   // mod 2 (x + 1), v_0 = 1/2, v_k = v_{k-1} xor v_{k-1} / 2, xor-ed over the index's bits.
   uint32_t pascal[32];
@@ -72,9 +73,9 @@ TEST(Sobol, FirstSixDimensionsAreNetsWithinSobolsBound) {
     ASSERT_EQ(sobol_dim1(i), expect) << i;
   }
   for (uint32_t i = 0; i < 300; ++i) ASSERT_EQ(sobol_dim(0, i), sobol_dim0(i)) << i;
-  const int t_of[6] = {0, 0, 1, 2, 2, 3};
+  const int t_of[8] = {0, 0, 1, 2, 2, 3, 3, 4};
   for (int m : {4, 6, 8, 10}) {
-    for (int d = 0; d < 6; ++d) {  // each dimension alone: one point per 1/2^m
+    for (int d = 0; d < 8; ++d) {  // each dimension alone: one point per 1/2^m
       std::vector<std::vector<float>> pts;
       for (uint32_t i = 0; i < (1u << m); ++i) pts.push_back({to_unit_float(sobol_dim(uint32_t(d), i))});
       EXPECT_TRUE(is_net(pts, m, 0)) << "m=" << m << " d=" << d;
@@ -91,7 +92,31 @@ TEST(Sobol, FirstSixDimensionsAreNetsWithinSobolsBound) {
       }
       EXPECT_TRUE(is_net(pts, m, t)) << "m=" << m << " s=" << s << " t=" << t;
     }
+    // Dimensions 6 and 7 with the first two, and with each other (their t: 3, 4 and 7).
+    for (const std::vector<int>& set : std::vector<std::vector<int>>{{0, 1, 6}, {0, 1, 7}, {6, 7}}) {
+      int t = 0;
+      for (int d : set) t += t_of[d];
+      if (t >= m) continue;
+      std::vector<std::vector<float>> pts;
+      for (uint32_t i = 0; i < (1u << m); ++i) {
+        std::vector<float> p;
+        for (int d : set) p.push_back(to_unit_float(sobol_dim(uint32_t(d), i)));
+        pts.push_back(p);
+      }
+      EXPECT_TRUE(is_net(pts, m, t)) << "m=" << m << " dims " << set.front() << ".." << set.back() << " t=" << t;
+    }
   }
+  // The two new dimensions against each earlier one over 2^12 and 2^14 points, where the
+  // pairs' bounds are strict enough to reject a reducible polynomial (an even m_i breaks
+  // the earlier checks already).
+  for (int m : {12, 14})
+    for (int d : {6, 7})
+      for (int a = 1; a < d; ++a) {
+        std::vector<std::vector<float>> pts;
+        for (uint32_t i = 0; i < (1u << m); ++i)
+          pts.push_back({to_unit_float(sobol_dim(uint32_t(a), i)), to_unit_float(sobol_dim(uint32_t(d), i))});
+        EXPECT_TRUE(is_net(pts, m, t_of[a] + t_of[d])) << "m=" << m << " dims " << a << " and " << d;
+      }
 }
 
 TEST(Sobol, UnscrambledDimensionsAreZeroTwo) {
@@ -176,16 +201,17 @@ TEST(Sampler, JointPairsAreOneNetWithTheirFirstPair) {
   for (int m : {6, 8, 10}) {
     for (int px : {0, 17}) {
       for (uint32_t k : {0u, 5u}) {
-        std::vector<std::vector<float>> joint, padded, third;
+        std::vector<std::vector<float>> joint, padded, third, fourth;
         std::vector<Vec2> second;
         for (uint32_t i = 0; i < (1u << m); ++i) {
           Sampler s(42, px, 3, i);
-          Vec2 a = s.joint_2d(7, 0, k), b = s.joint_2d(7, 1, k), c = s.joint_2d(7, 2, k);
+          Vec2 a = s.joint_2d(7, 0, k), b = s.joint_2d(7, 1, k), c = s.joint_2d(7, 2, k), e = s.joint_2d(7, 3, k);
           Vec2 sk = s.shifted_2d(7, k);
           ASSERT_EQ(a.x, sk.x);  // pair 0 is the shifted pair itself
           ASSERT_EQ(a.y, sk.y);
           joint.push_back({a.x, a.y, b.x, b.y});
           third.push_back({a.x, a.y, b.x, b.y, c.x, c.y});
+          fourth.push_back({a.x, a.y, e.x, e.y});
           second.push_back(b);
           s.set_dimension(8);
           Vec2 p = s.next_2d();
@@ -195,6 +221,10 @@ TEST(Sampler, JointPairsAreOneNetWithTheirFirstPair) {
         EXPECT_FALSE(is_net(padded, m, 3)) << "m=" << m << " px=" << px << " k=" << k;
         if (m == 10) {  // Sobol's bound for six
           EXPECT_TRUE(is_net(third, m, 8)) << "px=" << px << " k=" << k;
+        }
+        // The fourth pair with the first (the shutter time's net): dimensions 0, 1, 6, 7.
+        if (m >= 8) {
+          EXPECT_TRUE(is_net(fourth, m, 7)) << "m=" << m << " px=" << px << " k=" << k;
         }
         // The second pair alone: Sobol' dimensions 2-3 are a (3,m,2)-net (degrees 2 and 3).
         std::vector<std::vector<float>> sec;
@@ -208,7 +238,7 @@ TEST(Sampler, JointPairsAreOneNetWithTheirFirstPair) {
 TEST(Sampler, JointPairsAreUniform) {
   // Mean, variance and correlation of the second and third pairs over many pixels at one
   // sample index, within 4 standard errors.
-  for (uint32_t j : {1u, 2u}) {
+  for (uint32_t j : {1u, 2u, 3u}) {
     for (uint32_t k : {0u, 3u}) {
       test::MeanVar mx, my, mxy, mx0;
       for (int p = 0; p < 20000; ++p) {

@@ -78,6 +78,9 @@ TEST_P(ReferenceAgreement, EveryProbeOptionAgreesWithTheReferenceStillAndMoving)
       bool noisy = o.hits == ProbeHits::one || o.axes == ProbeAxes::normal;
       int spp = noisy ? 4 * kProbeSpp : kProbeSpp;
       if (o.channels == ProbeChannels::each) spp *= 2;
+      // Uniform channel choice with p_n 3/4 (the seed's): on the moving fin its image error
+      // sat at the 15 % power bound (4 SE = 0.0050 against 0.0049 in blue); twice the samples.
+      if (o.channel_weights == ChannelWeights::uniform) spp *= 2;
       Image probe = render(shape, motion, v, spp);
       std::string combo = std::string(test::shape_name(shape)) + " " + test::motion_name(motion) + " " + o.name;
       RegionStats all = test::image_stats(probe, ref);
