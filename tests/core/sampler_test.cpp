@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "src/core/sampler.h"
+#include "src/render/sampler_dims.h"
 #include "tests/support/stats.h"
 
 namespace dermis {
@@ -231,6 +232,27 @@ TEST(Sampler, JointPairsAreOneNetWithTheirFirstPair) {
         for (const Vec2& v : second) sec.push_back({v.x, v.y});
         EXPECT_TRUE(is_net(sec, m, 3)) << "m=" << m;
       }
+    }
+  }
+}
+
+TEST(Sampler, ShutterTimeIsOneNetWithTheFirstVertex) {
+  // The shutter time (shutter_time_sample) and bounce 0's probe pair are Sobol' dimensions
+  // 0, 1 and 6 of one point: a (3,m,3)-net over a pixel's samples. With bounce 1's probe pair
+  // (padded independently) they are not one.
+  for (int m : {6, 8, 10}) {
+    for (int px : {0, 9}) {
+      std::vector<std::vector<float>> first, second;
+      for (uint32_t i = 0; i < (1u << m); ++i) {
+        Sampler s(3, px, 4, i);
+        const float t = shutter_time_sample(s);
+        BounceSampler b0(s, 0), b1(s, 1);
+        const Vec2 p0 = b0.get(BounceDim::probe), p1 = b1.get(BounceDim::probe);
+        first.push_back({p0.x, p0.y, t});
+        second.push_back({p1.x, p1.y, t});
+      }
+      EXPECT_TRUE(is_net(first, m, 3)) << "m=" << m << " px=" << px;
+      EXPECT_FALSE(is_net(second, m, 3)) << "m=" << m << " px=" << px;
     }
   }
 }
