@@ -43,7 +43,7 @@ def main():
         red = alb[0] if isinstance(alb, list) else alb
         if not isinstance(red, (int, float)):
             sys.exit("variance.py: object %s: its albedo is not a constant colour" % o["name"])
-        regions.append((o.get("name", o["material"]), m.get("type", "diffuse"), red))
+        regions.append((o.get("name", o["material"]), red))
     os.makedirs(a.out, exist_ok=True)
     paths = []
     for s in seeds:
@@ -51,19 +51,19 @@ def main():
         subprocess.run([a.dermis, "render", a.shot, "-o", pattern, "--res", a.res, "--spp", a.spp, "--seed", s,
                         "--threads", a.threads, "--quiet", "--no-preview"], check=True)
         paths.append(pattern.replace("####", "%04d" % shot["render"].get("frame_start", 1)))
-    sums = {name: 0.0 for name, _, _ in regions}
+    sums = {name: 0.0 for name, _ in regions}
     for k in range(0, len(paths), 2):
         cmd = [a.stats, "--ref", paths[k], "--ref2", paths[k + 1], "--mask", paths[k], "--mask-channel", "albedo.R",
                "--erode", "1"]
-        for name, _, red in regions:
+        for name, red in regions:
             cmd += ["--region", "%s=%r" % (name, red)]
         st = json.loads(subprocess.run(cmd + [paths[k]], check=True, capture_output=True, text=True).stdout)
-        for name, _, _ in regions:
+        for name, _ in regions:
             noise, mean = st["ref"]["noise"][name], st["ref"]["mean"][name]
             sums[name] += sum(noise) / sum(m * m for m in mean)
     pairs = len(paths) // 2
     print("relative variance of a %s-spp pixel at %s, %d seed pair(s) %s:" % (a.spp, a.res, pairs, a.seeds))
-    print(" | ".join("%s %.4f" % (name, sums[name] / pairs) for name, _, _ in regions))
+    print(" | ".join("%s %.4f" % (name, sums[name] / pairs) for name, _ in regions))
 
 
 if __name__ == "__main__":

@@ -60,7 +60,7 @@ void sample_pixel(const RenderScene& s, const FilterSampler& filter, const Pixel
   for (uint32_t i = p.n; i < until; ++i) {
     Sampler sampler(keys, i);
     Vec2 off = filter.sample(sampler.next_2d());  // CameraDim::filter
-    // The lens and shutter pairs are drawn only when used (their dimensions stay reserved).
+    // The lens pair is drawn only when used (its dimension stays reserved either way).
     sampler.set_dimension(uint32_t(CameraDim::lens));
     Vec2 u_lens = s.camera->has_lens() ? sampler.next_2d() : Vec2{0.5f, 0.5f};
     // The shutter time: from the first vertex's net (shutter_time_sample), whose other pairs

@@ -75,36 +75,32 @@ TEST(Sobol, FirstEightDimensionsAreNetsWithinSobolsBound) {
   }
   for (uint32_t i = 0; i < 300; ++i) ASSERT_EQ(sobol_dim(0, i), sobol_dim0(i)) << i;
   const int t_of[8] = {0, 0, 1, 2, 2, 3, 3, 4};
+  // The first 2^m points of the dimensions `dims`, and their bound t.
+  auto points = [](const std::vector<int>& dims, int m) {
+    std::vector<std::vector<float>> pts;
+    for (uint32_t i = 0; i < (1u << m); ++i) {
+      std::vector<float> p;
+      for (int d : dims) p.push_back(to_unit_float(sobol_dim(uint32_t(d), i)));
+      pts.push_back(p);
+    }
+    return pts;
+  };
+  auto bound = [&](const std::vector<int>& dims) {
+    int t = 0;
+    for (int d : dims) t += t_of[d];
+    return t;
+  };
   for (int m : {4, 6, 8, 10}) {
-    for (int d = 0; d < 8; ++d) {  // each dimension alone: one point per 1/2^m
-      std::vector<std::vector<float>> pts;
-      for (uint32_t i = 0; i < (1u << m); ++i) pts.push_back({to_unit_float(sobol_dim(uint32_t(d), i))});
-      EXPECT_TRUE(is_net(pts, m, 0)) << "m=" << m << " d=" << d;
-    }
-    for (int s : {2, 4, 6}) {
-      int t = 0;
-      for (int d = 0; d < s; ++d) t += t_of[d];
+    for (int d = 0; d < 8; ++d)  // each dimension alone: one point per 1/2^m
+      EXPECT_TRUE(is_net(points({d}, m), m, 0)) << "m=" << m << " d=" << d;
+    // The first s dimensions; dimensions 6 and 7 with the first two, and with each other
+    // (their t: 3, 4 and 7).
+    for (const std::vector<int>& dims : std::vector<std::vector<int>>{
+             {0, 1}, {0, 1, 2, 3}, {0, 1, 2, 3, 4, 5}, {0, 1, 6}, {0, 1, 7}, {6, 7}}) {
+      const int t = bound(dims);
       if (t >= m) continue;  // t = m says nothing
-      std::vector<std::vector<float>> pts;
-      for (uint32_t i = 0; i < (1u << m); ++i) {
-        std::vector<float> p;
-        for (int d = 0; d < s; ++d) p.push_back(to_unit_float(sobol_dim(uint32_t(d), i)));
-        pts.push_back(p);
-      }
-      EXPECT_TRUE(is_net(pts, m, t)) << "m=" << m << " s=" << s << " t=" << t;
-    }
-    // Dimensions 6 and 7 with the first two, and with each other (their t: 3, 4 and 7).
-    for (const std::vector<int>& set : std::vector<std::vector<int>>{{0, 1, 6}, {0, 1, 7}, {6, 7}}) {
-      int t = 0;
-      for (int d : set) t += t_of[d];
-      if (t >= m) continue;
-      std::vector<std::vector<float>> pts;
-      for (uint32_t i = 0; i < (1u << m); ++i) {
-        std::vector<float> p;
-        for (int d : set) p.push_back(to_unit_float(sobol_dim(uint32_t(d), i)));
-        pts.push_back(p);
-      }
-      EXPECT_TRUE(is_net(pts, m, t)) << "m=" << m << " dims " << set.front() << ".." << set.back() << " t=" << t;
+      EXPECT_TRUE(is_net(points(dims, m), m, t))
+          << "m=" << m << " dims " << dims.front() << ".." << dims.back() << " (" << dims.size() << ") t=" << t;
     }
   }
   // The two new dimensions against each earlier one over 2^12 and 2^14 points, where the
@@ -112,12 +108,8 @@ TEST(Sobol, FirstEightDimensionsAreNetsWithinSobolsBound) {
   // the earlier checks already).
   for (int m : {12, 14})
     for (int d : {6, 7})
-      for (int a = 1; a < d; ++a) {
-        std::vector<std::vector<float>> pts;
-        for (uint32_t i = 0; i < (1u << m); ++i)
-          pts.push_back({to_unit_float(sobol_dim(uint32_t(a), i)), to_unit_float(sobol_dim(uint32_t(d), i))});
-        EXPECT_TRUE(is_net(pts, m, t_of[a] + t_of[d])) << "m=" << m << " dims " << a << " and " << d;
-      }
+      for (int a = 1; a < d; ++a)
+        EXPECT_TRUE(is_net(points({a, d}, m), m, bound({a, d}))) << "m=" << m << " dims " << a << " and " << d;
 }
 
 TEST(Sobol, UnscrambledDimensionsAreZeroTwo) {
