@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "src/core/check.h"
 
@@ -142,6 +143,34 @@ float lobe_probability(const RgbProfile& profile, int c, int k, LobeSampling lob
   return ch.lobes[k].weight;
 }
 
+namespace {
+
+// The lobes of channel c that the lobe step can choose: one (widest), or every lobe with a
+// weight.
+uint32_t lobe_choices(const RgbProfile& profile, int c, LobeSampling lobes) {
+  if (lobes == LobeSampling::widest) return 1;
+  uint32_t n = 0;
+  for (const auto& l : profile.channels[c].lobes) n += l.weight > 0 ? 1 : 0;
+  return std::max(n, 1u);
+}
+
+// The (channel, lobe) choices that u1 spans in sample_probe_along: the caller's channel's
+// lobes (each), or every channel's with a probability (mis).
+uint32_t channel_lobe_choices(const RgbProfile& profile, const ProbeOptions& o, int channel) {
+  if (o.channels == ProbeChannels::each) return lobe_choices(profile, channel, o.lobes);
+  const std::array<float, 3> pcs = channel_probabilities(profile);
+  uint32_t n = 0;
+  for (int c = 0; c < 3; ++c)
+    if (pcs[size_t(c)] > 0) n += lobe_choices(profile, c, o.lobes);
+  return n;
+}
+
+std::optional<ProbeSegment> sample_probe_leaf(Vec3 xo, const Frame& frame, const RgbProfile& profile, int axis,
+                                              float u1, float u2, const ProbeOptions& o, int channel,
+                                              uint32_t leaf_offset);
+
+}  // namespace
+
 std::optional<ProbeSegment> sample_probe(Vec3 xo, const Frame& frame, const RgbProfile& profile, float u1, float u2,
                                          const ProbeOptions& o, int channel) {
   if (profile.active_count() == 0) return std::nullopt;
@@ -163,11 +192,22 @@ std::optional<ProbeSegment> sample_probe(Vec3 xo, const Frame& frame, const RgbP
       u = rescale(u, 2 * pt, 1 - 2 * pt);
     }
   }
-  return sample_probe_along(xo, frame, profile, axis, float(std::min(u, double(kOneMinusEpsilon))), u2, o, channel);
+  // The leaves of the axes before this one come first in u1's order.
+  const uint32_t offset = o.axes != ProbeAxes::normal ? uint32_t(axis) * channel_lobe_choices(profile, o, channel) : 0;
+  return sample_probe_leaf(xo, frame, profile, axis, float(std::min(u, double(kOneMinusEpsilon))), u2, o, channel,
+                           offset);
 }
 
 std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, const RgbProfile& profile, int axis,
                                                float u1, float u2, const ProbeOptions& o, int channel) {
+  return sample_probe_leaf(xo, frame, profile, axis, u1, u2, o, channel, 0);
+}
+
+namespace {
+
+std::optional<ProbeSegment> sample_probe_leaf(Vec3 xo, const Frame& frame, const RgbProfile& profile, int axis,
+                                              float u1, float u2, const ProbeOptions& o, int channel,
+                                              uint32_t leaf) {
   int active = profile.active_count();
   if (active == 0) return std::nullopt;
   ProbeSegment seg;
@@ -184,9 +224,11 @@ std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, cons
     const std::array<float, 3> pcs = channel_probabilities(profile);
     double lo = 0, sel_lo = 0, sel_p = 0;
     seg.channel = -1;
+    uint32_t before = 0;  // the (channel, lobe) leaves of the channels before the chosen one
     for (int c = 0; c < 3; ++c) {
       double pc = pcs[size_t(c)];
       if (!(pc > 0)) continue;
+      if (seg.channel >= 0) before += lobe_choices(profile, seg.channel, o.lobes);
       // the last channel with a probability takes what rounding leaves above the sum
       seg.channel = c;
       sel_lo = lo;
@@ -196,6 +238,7 @@ std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, cons
     }
     if (seg.channel < 0) return std::nullopt;
     u = rescale(u, sel_lo, sel_p);
+    leaf += before;
   }
 
   // Lobe: by weight (mis) or the widest, reusing u again.
@@ -212,9 +255,19 @@ std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, cons
         u = rescale(u, lo, w);
         break;
       }
+      if (w > 0) ++leaf;
       lo += w;
     }
   }
+  // Mirrored nesting: u1 is cut into consecutive leaves, one per (axis, channel, lobe) in
+  // that order, each rescaled to the radius's number. The odd leaves run backwards (u ->
+  // 1 - u: the same density), so that the radius is continuous in u1 across every cut
+  // between leaves: two neighbours meet both at r = 0 or both at their largest radius,
+  // instead of the largest radius next to 0. The estimate is unchanged in distribution;
+  // what changes is how well a low-discrepancy u1 stratifies it: the integrand over u1
+  // loses a jump at each cut (bench/cycles, RESULTS.md step 11: 146 -> 121 spp on the
+  // still head, 95 -> 72 on the moving one, for Cycles' 256-spp RMSE).
+  if (leaf % 2 == 1) u = std::min(1.0 - u, double(kOneMinusEpsilon));
 
   // Radius from what is left of u; phi from u2.
   const Lobe& lobe = ch.lobes[seg.lobe].lobe;
@@ -233,6 +286,8 @@ std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, cons
   seg.radius = r;
   return seg;
 }
+
+}  // namespace
 
 float probe_disk_density(Vec3 xo, const Frame& frame, const RgbProfile& profile, Vec3 xi, int axis,
                          const ProbeOptions& o, int channel) {

@@ -171,14 +171,19 @@ struct ProbeSegment {
 
 /// Samples a probe around xo (world space) with the shading frame `frame` (orthonormal).
 /// u1 in [0,1) picks the axis (s below (1 - p_n)/2, t below 1 - p_n, n above) and is
-/// reused, rescaled into [0,1) at each step, for the channel, then the lobe, then the radius; u2 in [0,1) gives phi = 2 pi u2 about the axis,
+/// reused, rescaled into [0,1) at each step, for the channel, then the lobe, then the radius.
+/// So u1 is cut into consecutive leaves, one per (axis, channel, lobe); the odd leaves (in
+/// that order) take the radius's number mirrored (1 - u), so that the radius is continuous
+/// in u1 across the cuts (better stratified by low-discrepancy u1; the density is the same).
+/// u2 in [0,1) gives phi = 2 pi u2 about the axis,
 /// measured from the next axis in cyclic order (s -> t, n; t -> n, s; n -> s, t).
 /// nullopt when no channel is active or the chord is degenerate (r = Rmax).
 /// With `each` channels the caller names the channel (`channel` >= 0, an active one) and u1
 /// skips the channel step; with `mis` channels `channel` must be -1.
 std::optional<ProbeSegment> sample_probe(Vec3 xo, const Frame& frame, const RgbProfile& profile, float u1, float u2,
                                          const ProbeOptions& options = {}, int channel = -1);
-/// The same along a given axis (for `split`): u1 goes to the channel, lobe and radius.
+/// The same along a given axis (for `split`): u1 goes to the channel, lobe and radius (its
+/// leaves counted from 0).
 std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, const RgbProfile& profile, int axis,
                                                float u1, float u2, const ProbeOptions& options = {},
                                                int channel = -1);

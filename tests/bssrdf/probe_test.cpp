@@ -72,18 +72,25 @@ TEST(SampleProbe, NormalProbabilitySetsTheAxisFrequenciesAndKeepsTheRescaledNumb
     for (int a = 0; a < 3; ++a)
       EXPECT_NEAR(count[a] / double(n), want[a], 4 * std::sqrt(want[a] * (1 - want[a]) / n)) << pn << " axis " << a;
     // The number left after the axis is the same for each axis: u1 at the same relative
-    // position inside the three intervals gives the same channel, lobe and radius.
+    // position inside the three intervals gives the same channel and lobe, and the same
+    // radius where the axis's leaves start at an even leaf (axes 0 and 2: 9 leaves per axis),
+    // the mirrored one (the lobe's CDF at 1 - the other's) where they start at an odd one.
     double lo[3] = {0, want[0], want[0] + want[1]};
     ProbeOptions normal = o;
     normal.axes = ProbeAxes::normal;
     auto ref = sample_probe(Vec3(0), f, p, 0.4f, 0.3f, normal);
     ASSERT_TRUE(ref);
+    const Lobe& lobe = p.channels[ref->channel].lobes[ref->lobe].lobe;
     for (int a = 0; a < 3; ++a) {
       auto s = sample_probe(Vec3(0), f, p, float(lo[a] + 0.4 * want[a]), 0.3f, o);
       ASSERT_TRUE(s);
       EXPECT_EQ(s->axis, a) << pn;
       EXPECT_EQ(s->channel, ref->channel) << pn << " axis " << a;
-      EXPECT_NEAR(s->radius, ref->radius, 1e-4f * ref->radius) << pn << " axis " << a;
+      EXPECT_EQ(s->lobe, ref->lobe) << pn << " axis " << a;
+      if (a == 1)
+        EXPECT_NEAR(lobe.cdf(s->radius), 1 - lobe.cdf(ref->radius), 1e-3) << pn;
+      else
+        EXPECT_NEAR(s->radius, ref->radius, 1e-4f * ref->radius) << pn << " axis " << a;
     }
   }
   // The seed's values through the old signature.
@@ -117,7 +124,9 @@ TEST(SampleProbe, AdaptiveNormalProbabilityFollowsTheCurvatureAtTheProfilesScale
 TEST(SampleProbe, OneNumberIsReusedForAxisChannelLobeAndRadius) {
   RgbProfile p = test::three_lobe_profile();
   Frame f;
-  // u1 = 0.1 (axis u), 0.35 (axis v) and 0.7 (axis n) all rescale to 0.4 for what follows.
+  // u1 = 0.1 (axis u), 0.35 (axis v) and 0.7 (axis n) all rescale to 0.4 for what follows:
+  // the same channel and lobe; the same radius for u and n, whose 9 (channel, lobe) leaves
+  // start at leaf 0 and 18; mirrored in its lobe for v, whose leaves start at leaf 9 (odd).
   auto a = sample_probe(Vec3(0), f, p, 0.1f, 0.3f), b = sample_probe(Vec3(0), f, p, 0.35f, 0.3f),
        c = sample_probe(Vec3(0), f, p, 0.7f, 0.3f);
   ASSERT_TRUE(a && b && c);
@@ -127,8 +136,10 @@ TEST(SampleProbe, OneNumberIsReusedForAxisChannelLobeAndRadius) {
   EXPECT_EQ(a->channel, c->channel);
   EXPECT_EQ(b->channel, c->channel);
   EXPECT_EQ(a->lobe, c->lobe);
+  EXPECT_EQ(b->lobe, c->lobe);
   EXPECT_NEAR(a->radius, c->radius, 1e-6f);
-  EXPECT_NEAR(b->radius, c->radius, 1e-6f);
+  const Lobe& lobe = p.channels[c->channel].lobes[c->lobe].lobe;
+  EXPECT_NEAR(lobe.cdf(b->radius), 1 - lobe.cdf(c->radius), 1e-3);
   // Normal-only keeps the whole of u1 for the channel.
   ProbeOptions normal;
   normal.axes = ProbeAxes::normal;
@@ -142,6 +153,66 @@ TEST(SampleProbe, OneNumberIsReusedForAxisChannelLobeAndRadius) {
   black.albedo = Rgb(0);
   EXPECT_FALSE(sample_probe(Vec3(0), f, black, 0.5f, 0.5f));
   EXPECT_EQ(probe_pdf(Vec3(0), f, black, Vec3(0.1f, 0, 0), Vec3(0, 0, 1)), 0.0f);
+}
+
+TEST(SampleProbe, MirroredNestingKeepsTheRadiusContinuousAcrossEveryCut) {
+  // u1 swept evenly: it is cut into consecutive leaves, one per (axis, channel, lobe) in
+  // lexicographic order; inside a leaf the radius's lobe CDF rises with u1 on even leaves and
+  // falls on odd ones, so that at every cut both sides sit at the same end of their lobes
+  // (CDF both near 0 or both near 1). With the radius's number restarting at 0 in each leaf
+  // (no mirroring) every cut would put a CDF near 1 next to one near 0.
+  Frame f;
+  for (const auto& [name, profile] : test::named_profiles()) {
+    for (ProbeAxes axes : {ProbeAxes::mis, ProbeAxes::normal}) {
+      for (LobeSampling lobes : {LobeSampling::mis, LobeSampling::widest}) {
+        RgbProfile p = profile;
+        p.channel_weight = spread_channel_weights(p);
+        ProbeOptions o;
+        o.axes = axes;
+        o.lobes = lobes;
+        o.normal_probability = 0.8f;
+        const int n = 200000;
+        int leaf = -1, cuts = 0, wrong_way = 0;
+        std::array<int, 3> key{-1, -1, -1};
+        double prev_cdf = 0, prev_tol = 1, cur_tol = 1;
+        float prev_u = 0;
+        for (int i = 0; i < n; ++i) {
+          float u = (float(i) + 0.5f) / n;
+          auto s = sample_probe(Vec3(0), f, p, u, 0.5f, o);
+          if (!s) continue;  // r at the sphere's radius (a measure-zero end of a leaf)
+          const Lobe& lobe = p.channels[s->channel].lobes[s->lobe].lobe;
+          double cdf = lobe.cdf(s->radius);
+          std::array<int, 3> k{s->axis, s->channel, s->lobe};
+          if (k != key) {
+            ASSERT_TRUE(leaf < 0 || k > key) << name << ": leaves out of lexicographic order at u1 " << u;
+            // Each side of a cut is at most one sweep step from its leaf's end: one step is
+            // 1/(n width) of the leaf's CDF, width = the leaf's probability.
+            const double width = double(axis_probability(s->axis, o)) * channel_probability(p, s->channel) *
+                                 lobe_probability(p, s->channel, s->lobe, lobes);
+            const double tol = 1.0 / (n * width);
+            if (leaf >= 0 && tol < 0.1 && prev_tol < 0.1) {
+              ++cuts;
+              const bool both_low = prev_cdf <= prev_tol && cdf <= tol;
+              const bool both_high = prev_cdf >= 1 - prev_tol && cdf >= 1 - tol;
+              EXPECT_TRUE(both_low || both_high) << name << ": cut at u1 " << prev_u << ".." << u << ", lobe CDF "
+                                                 << prev_cdf << " then " << cdf;
+            }
+            cur_tol = tol;
+            ++leaf;
+            key = k;
+          } else {
+            // monotone inside a leaf, rising on even leaves, falling on odd ones
+            if (leaf % 2 == 0 ? cdf < prev_cdf - 1e-6 : cdf > prev_cdf + 1e-6) ++wrong_way;
+          }
+          prev_cdf = cdf;
+          prev_tol = cur_tol;
+          prev_u = u;
+        }
+        EXPECT_GT(cuts, 0) << name;
+        EXPECT_EQ(wrong_way, 0) << name << ": steps against their leaf's direction";
+      }
+    }
+  }
 }
 
 TEST(SampleProbe, ChannelWeightsSetTheChannelFrequencies) {
