@@ -58,7 +58,7 @@ Scatter scatter_bsdf(const RenderScene& s, const Bsdf& bsdf, const ShadingPoint&
   // and 2 (Sobol' dimensions 2-5): 10 % less variance on examples/01_demo.
   Vec2 u_light = with_time ? bs.joint(BounceDim::probe, 1, 0) : bs.get(BounceDim::light);
   Vec2 u_bsdf = with_time ? bs.joint(BounceDim::probe, 2, 0) : bs.get(BounceDim::scatter);
-  float u_pick = bs.get(BounceDim::pick).x;
+  float u_pick = with_time ? exit_light_pick(bs, 0) : bs.get(BounceDim::pick).x;
   Scatter out;
   out.direct = sample_direct(s, sp, frame, bsdf, wo_local, sp.time, u_pick, u_light, rays);
   auto b = bsdf.sample(wo_local, u_lobe, u_bsdf);

@@ -31,12 +31,15 @@ enum class BounceDim : uint32_t {
   /// - pair 1: the light sample at a subsurface exit (probe hit k: copy k), and at the first
   ///   BSDF vertex of a blurred frame;
   /// - pair 2: the exit's continuation direction, and that vertex's BSDF direction;
-  /// - pair 3, at bounce 0 only: x is the camera's shutter time (kShutterTimePair).
+  /// - pair 3: x, at bounce 0 only, the camera's shutter time (kShutterTimePair); y, the
+  ///   choice of light at a subsurface exit (hit k: copy k) and at the first BSDF vertex of a
+  ///   blurred frame (kLightPickPair).
   /// Decisions that multiply are one net, so their interaction is stratified, not only each
   /// factor: the probe's hit weight and what its exit receives; and, on moving objects, the
   /// shutter time (which moves the first hit) and what the first vertex samples there.
   probe = 4,
-  pick = 5,      ///< x: which light (NEE); y: the probe hit kept by `probe_hits: one`
+  pick = 5,      ///< x: which light (NEE; not at a subsurface exit: kLightPickPair); y: the probe hit
+                 ///< kept by `probe_hits: one`
   count
 };
 inline constexpr uint32_t kDimsPerBounce = 6;
@@ -50,6 +53,16 @@ inline constexpr uint32_t kShutterTimePair = 3;
 inline float shutter_time_sample(const Sampler& s) {
   return s.joint_2d(kCameraDims + uint32_t(BounceDim::probe), kShutterTimePair, 0).x;
 }
+
+/// The light's choice at a subsurface exit is y of the net's pair 3 (Sobol' dimension 7),
+/// joint with the probe and the light sample it picks for: a padded number there left the
+/// product of the hit weight and which light lit the exit at the Monte Carlo rate.
+inline constexpr uint32_t kLightPickPair = 3;
+
+class BounceSampler;
+/// The light's choice at a subsurface exit of probe hit stream k (and, k = 0, at the first
+/// BSDF vertex of a blurred frame): y of the net's pair kLightPickPair.
+inline float exit_light_pick(const BounceSampler& bs, uint32_t k);
 
 /// The dimensions of one bounce of one path sample.
 class BounceSampler {
@@ -72,5 +85,9 @@ class BounceSampler {
   Sampler& s_;
   uint32_t base_;
 };
+
+inline float exit_light_pick(const BounceSampler& bs, uint32_t k) {
+  return bs.joint(BounceDim::probe, kLightPickPair, k).y;
+}
 
 }  // namespace dermis

@@ -263,7 +263,9 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     // one copy per (probe, place along it): ProbeHit::stream. One chosen hit: the plain pair.
     const uint32_t k = sh.stream;
     Vec2 u_light = k == 0 ? u_light0 : bs.joint(BounceDim::probe, 1, k);
-    float u_light_pick = k == 0 ? u_pick.x : bs.shifted(BounceDim::pick, k).x;
+    // The light's choice too (the net's dimension 7): on examples/05_moving_skin, three
+    // lights, it was 13 % of a sample's variance at the head's points, as a padded number.
+    float u_light_pick = exit_light_pick(bs, k);
     if (h.weight.is_black()) continue;
     std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());
     ExitLobe exit{h.material->subsurface.boundary, exit_coat, h.material->coat_exit_normalization(exit_coat)};

@@ -210,8 +210,9 @@ TEST(Sampler, JointPairsAreOneNetWithTheirFirstPair) {
           Vec2 p = s.next_2d();
           padded.push_back({a.x, a.y, p.x, p.y});
         }
-        EXPECT_TRUE(is_net(joint, m, 3)) << "m=" << m << " px=" << px << " k=" << k;
-        EXPECT_FALSE(is_net(padded, m, 3)) << "m=" << m << " px=" << px << " k=" << k;
+        // t = 4: Sobol's bound for dimensions 0, 1 and 7 (polynomials of degree 1, 1, 5)
+        EXPECT_TRUE(is_net(joint, m, 4)) << "m=" << m << " px=" << px << " k=" << k;
+        EXPECT_FALSE(is_net(padded, m, 4)) << "m=" << m << " px=" << px << " k=" << k;
         if (m == 10) {  // Sobol's bound for six
           EXPECT_TRUE(is_net(third, m, 8)) << "px=" << px << " k=" << k;
         }
@@ -245,6 +246,32 @@ TEST(Sampler, ShutterTimeIsOneNetWithTheFirstVertex) {
       }
       EXPECT_TRUE(is_net(first, m, 3)) << "m=" << m << " px=" << px;
       EXPECT_FALSE(is_net(second, m, 3)) << "m=" << m << " px=" << px;
+    }
+  }
+}
+
+TEST(Sampler, ExitLightPickIsOneNetWithTheProbe) {
+  // The light's choice at a subsurface exit (exit_light_pick) and the probe pair are Sobol'
+  // dimensions 0, 1 and 7 of one point: a (4,m,3)-net over a pixel's samples, for the first hit
+  // (k = 0) and a later one's copy (k = 2, with the probe's shifted copy 2). The padded pick
+  // number it replaced (BounceDim::pick) is not one with the probe.
+  for (int m : {6, 8, 10}) {
+    for (int px : {0, 9}) {
+      for (uint32_t k : {0u, 2u}) {
+        std::vector<std::vector<float>> joint, padded;
+        for (uint32_t i = 0; i < (1u << m); ++i) {
+          Sampler s(3, px, 4, i);
+          BounceSampler b(s, 1);
+          const float pick = exit_light_pick(b, k);
+          const Vec2 p = k == 0 ? b.get(BounceDim::probe) : b.shifted(BounceDim::probe, k);
+          const float old_pick = b.get(BounceDim::pick).x;
+          joint.push_back({p.x, p.y, pick});
+          padded.push_back({p.x, p.y, old_pick});
+        }
+        // t = 4: Sobol's bound for dimensions 0, 1 and 7 (polynomials of degree 1, 1, 5)
+        EXPECT_TRUE(is_net(joint, m, 4)) << "m=" << m << " px=" << px << " k=" << k;
+        EXPECT_FALSE(is_net(padded, m, 4)) << "m=" << m << " px=" << px << " k=" << k;
+      }
     }
   }
 }
