@@ -163,9 +163,18 @@ float Lobe::sample_radius(float u) const {
     case LobeKind::gaussian:
       r = std::sqrt(-2 * double(param_) * std::log1p(-m));
       break;
-    case LobeKind::burley:
-      r = double(param_) * burley_inverse_cdf_x(m);
+    case LobeKind::burley: {
+      // why remembered: a textured albedo rebuilds the profile per shading point and asks for
+      // the same fraction of every Burley lobe (profile_r75: 3/4 of the kept mass, the same
+      // for every d); the inverse (asinh, sinh, log) is then computed once per thread.
+      struct Memo {
+        double m = -1, x = 0;
+      };
+      thread_local Memo memo;
+      if (memo.m != m) memo = {m, burley_inverse_cdf_x(m)};
+      r = double(param_) * memo.x;
       break;
+    }
   }
   return std::clamp(float(r), 0.0f, rmax_);
 }
