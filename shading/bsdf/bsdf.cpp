@@ -21,9 +21,9 @@ float Bsdf::pdf(Vec3 wo, Vec3 wi) const {
   return std::visit([&](const auto& l) { return l.pdf(wo, wi); }, lobes_);
 }
 
-std::optional<BsdfSample> Bsdf::sample(Vec3 wo, float u_lobe, Vec2 u) const {
+std::optional<BsdfSample> Bsdf::sample(Vec3 wo, Vec2 u) const {
   if (const auto* l = std::get_if<Lambert>(&lobes_)) return l->sample(wo, u);
-  return std::get<CoatedDiffuse>(lobes_).sample(wo, u_lobe, u);
+  return std::get<CoatedDiffuse>(lobes_).sample(wo, u);
 }
 
 Rgb Bsdf::albedo() const {

@@ -29,10 +29,10 @@ class Bsdf {
   /// Solid-angle pdf of sample() for wi. Integrates to one over the sphere, less the mass
   /// of the samples sample() rejects (coat reflections mirrored below the horizon).
   float pdf(Vec3 wo, Vec3 wi) const;
-  /// Importance-sampled incident direction. `u_lobe` in [0,1) picks a lobe, `u` in
-  /// [0,1)^2 samples it. nullopt when no valid sample exists (wo below the surface, a
-  /// reflection below the horizon).
-  std::optional<BsdfSample> sample(Vec3 wo, float u_lobe, Vec2 u) const;
+  /// Importance-sampled incident direction from `u` in [0,1)^2 (a lobe choice is nested in
+  /// u.x: CoatedDiffuse::sample). nullopt when no valid sample exists (wo below the
+  /// surface, a reflection below the horizon).
+  std::optional<BsdfSample> sample(Vec3 wo, Vec2 u) const;
   /// Base albedo, for the albedo AOV.
   Rgb albedo() const;
 

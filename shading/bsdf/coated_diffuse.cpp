@@ -49,14 +49,20 @@ float CoatedDiffuse::pdf(Vec3 wo, Vec3 wi) const {
   return pdf_mixture(wo, wi, coat_probability(wo.z));
 }
 
-std::optional<BsdfSample> CoatedDiffuse::sample(Vec3 wo, float u_lobe, Vec2 u) const {
+std::optional<BsdfSample> CoatedDiffuse::sample(Vec3 wo, Vec2 u) const {
   if (!(wo.z > 0)) return std::nullopt;
   float p_coat = coat_probability(wo.z);
+  // The choice nested in u.x (with a number of its own, the choice and the direction were
+  // stratified separately: examples/01_demo's glazed sphere, frame variance at 16 spp
+  // -17 %). The diffuse leaf runs backwards, so that the rescaled number meets the coat's
+  // at the cut at the same end (bench/cycles/RESULTS.md step 11, the probes' leaves).
+  constexpr float kBelowOne = 0x1.fffffep-1f;
   Vec3 wi;
-  if (u_lobe < p_coat) {
-    wi = coat_.sample(wo, u);
+  if (u.x < p_coat) {
+    wi = coat_.sample(wo, {std::min(u.x / p_coat, kBelowOne), u.y});
   } else {
-    wi = square_to_cosine_hemisphere(u);
+    const float x = std::min((u.x - p_coat) / (1 - p_coat), kBelowOne);
+    wi = square_to_cosine_hemisphere({std::min(1 - x, kBelowOne), u.y});
   }
   if (!(wi.z > 0)) return std::nullopt;
   float pdf = pdf_mixture(wo, wi, p_coat);

@@ -72,8 +72,11 @@ class CoatedDiffuse {
   /// Solid-angle density of sample().
   float pdf(Vec3 wo, Vec3 wi) const;
   /// A direction from the lobe mixture; nullopt when wo is below the surface or the coat
-  /// lobe mirrors it below the horizon (that mass is missing from pdf() too).
-  std::optional<BsdfSample> sample(Vec3 wo, float u_lobe, Vec2 u) const;
+  /// lobe mirrors it below the horizon (that mass is missing from pdf() too). u.x picks the
+  /// lobe (the coat below coat_probability) and is reused, rescaled, for the lobe's own
+  /// sample, mirrored (1 - x) for the diffuse lobe: nested, the lobe choice is stratified
+  /// with the direction by a low-discrepancy pair instead of by a number of its own.
+  std::optional<BsdfSample> sample(Vec3 wo, Vec2 u) const;
 
   /// Probability of choosing the coat lobe (rather than cosine sampling) for outgoing
   /// cosine `mu_o`.

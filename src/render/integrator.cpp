@@ -51,7 +51,6 @@ Vec2 screen_motion(const RenderScene& s, const Hit& hit) {
 /// shutter time was drawn from this vertex's net (the first vertex of a blurred frame).
 Scatter scatter_bsdf(const RenderScene& s, const Bsdf& bsdf, const ShadingPoint& sp, const Frame& frame, Vec3 wo_local,
                      BounceSampler& bs, bool with_time, uint64_t& rays) {
-  float u_lobe = bs.get(BounceDim::branch).y;
   // With the time: the light sample and the direction from the vertex's net, joint with the
   // time that moved the point (a moving object's light and shadows). Without: the padded
   // pairs, (0,2)-sequences each, whose 2D stratification is better than the net's pairs 1
@@ -61,7 +60,7 @@ Scatter scatter_bsdf(const RenderScene& s, const Bsdf& bsdf, const ShadingPoint&
   float u_pick = with_time ? exit_light_pick(bs, 0) : bs.get(BounceDim::pick).x;
   Scatter out;
   out.direct = sample_direct(s, sp, frame, bsdf, wo_local, sp.time, u_pick, u_light, rays);
-  auto b = bsdf.sample(wo_local, u_lobe, u_bsdf);
+  auto b = bsdf.sample(wo_local, u_bsdf);
   if (!b || !(b->pdf > 0)) return out;
   Vec3 wi = frame.to_world(b->wi);
   // The shading normal sent it into the surface (as next-event estimation decides).

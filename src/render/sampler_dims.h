@@ -20,7 +20,8 @@ inline constexpr uint32_t kCameraDims = uint32_t(CameraDim::count);
 
 /// Pairs of one bounce.
 enum class BounceDim : uint32_t {
-  branch = 0,    ///< x: BSDF lobe, or coat vs subsurface; y: which probe hit the path continues from
+  branch = 0,    ///< x: coat vs subsurface; y: which probe hit the path continues from (a BSDF
+                 ///< lobe is chosen within its direction pair: CoatedDiffuse::sample)
   light = 1,     ///< the light sample at a BSDF vertex (but the first of a blurred frame: the net's
                  ///< pair 1, below), and the coat's (shifted) at a subsurface entry
   scatter = 2,   ///< the BSDF or coat direction (the same exception)

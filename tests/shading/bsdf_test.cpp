@@ -30,13 +30,13 @@ TEST(Diffuse, SampleWeightIsTheAlbedo) {
   Pcg32 rng(2);
   for (int i = 0; i < 1000; ++i) {
     Vec3 wo = random_upper(rng);
-    auto s = b.sample(wo, rng.uniform(), Vec2(rng.uniform(), rng.uniform()));
+    auto s = b.sample(wo, Vec2(rng.uniform(), rng.uniform()));
     ASSERT_TRUE(s);
     EXPECT_GT(s->wi.z, 0);
     EXPECT_NEAR(s->pdf, b.pdf(wo, s->wi), 1e-6f * s->pdf);
     expect_rgb_near(s->weight, b.eval(wo, s->wi) * (s->wi.z / s->pdf), 1e-5f, "weight");
   }
-  EXPECT_FALSE(b.sample(Vec3(0, 0.6f, -0.8f), 0.5f, Vec2(0.3f, 0.3f)));
+  EXPECT_FALSE(b.sample(Vec3(0, 0.6f, -0.8f), Vec2(0.3f, 0.3f)));
 }
 
 TEST(Diffuse, PdfIntegratesToOne) {

@@ -8,6 +8,7 @@
 
 #include "shading/bsdf/bsdf.h"
 #include "shading/bsdf/fresnel.h"
+#include "src/core/sampling.h"
 #include "tests/shading/shading_test_util.h"
 #include "tests/support/stats.h"
 
@@ -103,7 +104,7 @@ TEST(CoatedDiffuse, BelowTheHorizonIsZero) {
   EXPECT_TRUE(b.eval(down, up).is_black());
   EXPECT_EQ(b.pdf(up, down), 0.0f);
   EXPECT_EQ(b.pdf(down, up), 0.0f);
-  EXPECT_FALSE(b.sample(down, 0.5f, Vec2(0.5f, 0.5f)));
+  EXPECT_FALSE(b.sample(down, Vec2(0.5f, 0.5f)));
   EXPECT_EQ(b.albedo(), kAlbedo);
 }
 
@@ -132,7 +133,7 @@ TEST(CoatedDiffuse, SampleWeightIsEvalCosOverPdf) {
     int valid = 0;
     for (int i = 0; i < 5000; ++i) {
       Vec3 wo = random_upper(rng);
-      auto s = b.sample(wo, rng.uniform(), Vec2(rng.uniform(), rng.uniform()));
+      auto s = b.sample(wo, Vec2(rng.uniform(), rng.uniform()));
       if (!s) continue;
       ++valid;
       ASSERT_GT(s->wi.z, 0);
@@ -184,7 +185,7 @@ TEST_P(CoatedChi2, PdfIntegratesToOneLessTheRejectedSamples) {
   MeanVar valid;
   Pcg32 rng(31);
   for (int i = 0; i < 200000; ++i)
-    valid.add(b.sample(wo, rng.uniform(), Vec2(rng.uniform(), rng.uniform())) ? 1.0 : 0.0);
+    valid.add(b.sample(wo, Vec2(rng.uniform(), rng.uniform())) ? 1.0 : 0.0);
   EXPECT_LE(integral, 1.0 + 1e-4);
   EXPECT_NEAR(integral, valid.mean, 4 * valid.std_error() + 1e-4);
   if (c.roughness <= 0.3f && c.theta_deg < 60) {
@@ -217,6 +218,38 @@ TEST(CoatedNegative, ChiSquareRejectsAMixtureWithTheWrongLobeWeights) {
 
 // Directional albedo for albedo 1 by Monte Carlo through sample(): never above 1 (within
 // its standard error), at every angle, roughness and index.
+TEST(CoatedDiffuse, TheLobeChoiceIsNestedInTheFirstNumber) {
+  // u.x below coat_probability takes the coat (a near-mirror lobe here: the direction is
+  // close to the reflection), above it the diffuse lobe with u.x rescaled and mirrored: the
+  // cosine sample of (1 - (x - p) / (1 - p), u.y), bit for bit. So the choice is stratified
+  // with the direction by the same pair; with a number of its own it was not.
+  CoatedDiffuse c(kAlbedo, 0.05f, 1.5f);
+  const Vec3 wo = direction_at_degrees(40), mirror(-wo.x, -wo.y, wo.z);
+  const float p = c.coat_probability(wo.z);
+  ASSERT_GT(p, 0.01f);
+  ASSERT_LT(p, 0.99f);
+  const int n = 4000;
+  int coat = 0;
+  for (int i = 0; i < n; ++i) {
+    const float x = (float(i) + 0.5f) / n, y = 0.37f;
+    auto s = c.sample(wo, Vec2(x, y));
+    if (x < p) {
+      if (s) {
+        ++coat;
+        EXPECT_GT(dot(s->wi, mirror), 0.9f) << "x " << x;
+      }
+    } else {
+      ASSERT_TRUE(s) << "x " << x;
+      const float r = std::min((x - p) / (1 - p), 0x1.fffffep-1f);
+      const Vec3 want = square_to_cosine_hemisphere(Vec2(std::min(1 - r, 0x1.fffffep-1f), y));
+      EXPECT_EQ(s->wi.x, want.x) << "x " << x;
+      EXPECT_EQ(s->wi.y, want.y) << "x " << x;
+      EXPECT_EQ(s->wi.z, want.z) << "x " << x;
+    }
+  }
+  EXPECT_GT(coat, 0);
+}
+
 TEST(CoatedDiffuse, WhiteAlbedoNeverCreatesEnergy) {
   Pcg32 rng(51);
   for (float rough : {0.0f, 0.1f, 0.3f, 0.5f, 0.7f, 1.0f})
@@ -226,7 +259,7 @@ TEST(CoatedDiffuse, WhiteAlbedoNeverCreatesEnergy) {
         Vec3 wo = direction_at_degrees(deg);
         MeanVar albedo;
         for (int i = 0; i < 40000; ++i) {
-          auto s = b.sample(wo, rng.uniform(), Vec2(rng.uniform(), rng.uniform()));
+          auto s = b.sample(wo, Vec2(rng.uniform(), rng.uniform()));
           albedo.add(s ? double(s->weight.average()) : 0.0);
         }
         EXPECT_LE(albedo.mean, 1 + 4 * albedo.std_error())
@@ -254,7 +287,7 @@ TEST(CoatedDiffuse, WhiteAlbedoByQuadratureAgreesAndIsBounded) {
         MeanVar mc;
         Pcg32 rng(61);
         for (int i = 0; i < 100000; ++i) {
-          auto s = b.sample(wo, rng.uniform(), Vec2(rng.uniform(), rng.uniform()));
+          auto s = b.sample(wo, Vec2(rng.uniform(), rng.uniform()));
           mc.add(s ? double(s->weight.g) : 0.0);
         }
         EXPECT_NEAR(mc.mean, quad, 4 * mc.std_error() + 1e-4) << rough << " " << ior << " " << deg;

@@ -39,12 +39,11 @@ inline Vec3 direction_at_degrees(float theta_deg) {
   return {std::sin(t), 0, std::cos(t)};
 }
 
-/// sample() of a BSDF as a chi-square sampler (lobe choice and the 2D sample from rng).
+/// sample() of a BSDF as a chi-square sampler (its 2D sample from rng).
 inline DirectionSampler bsdf_sampler(const Bsdf& bsdf, Vec3 wo) {
   return [&bsdf, wo](Pcg32& rng) -> std::optional<Vec3> {
-    float u_lobe = rng.uniform();
     Vec2 u(rng.uniform(), rng.uniform());
-    auto s = bsdf.sample(wo, u_lobe, u);
+    auto s = bsdf.sample(wo, u);
     if (!s) return std::nullopt;
     return s->wi;
   };
