@@ -20,15 +20,16 @@ inline constexpr uint32_t kCameraDims = uint32_t(CameraDim::count);
 
 /// Pairs of one bounce.
 enum class BounceDim : uint32_t {
-  branch = 0,    ///< x: coat vs subsurface; y: which probe hit the path continues from (a BSDF
-                 ///< lobe is chosen within its direction pair: CoatedDiffuse::sample)
+  branch = 0,    ///< y: which probe hit the path continues from (x unused: a BSDF lobe is chosen
+                 ///< within its direction pair, CoatedDiffuse::sample; a subsurface entry's coat
+                 ///< branch within the probe pair, scatter_subsurface)
   light = 1,     ///< the light sample at a BSDF vertex (but the first of a blurred frame: the net's
                  ///< pair 1, below), and the coat's (shifted) at a subsurface entry
-  scatter = 2,   ///< the BSDF or coat direction (the same exception)
+  scatter = 2,   ///< the BSDF direction (the same exception)
   roulette = 3,  ///< x: Russian roulette
   /// The vertex's net (BounceSampler::joint: one 8D Owen-scrambled Sobol' point):
-  /// - pair 0: a subsurface entry's probe: x axis/channel/lobe/radius, y angle (split axes:
-  ///   shifted copies 1, 2);
+  /// - pair 0: a subsurface entry's coat branch (x below p_coat, then the coat's direction)
+  ///   or probe: x axis/channel/lobe/radius, y angle (split axes: shifted copies 1, 2);
   /// - pair 1: the light sample at a subsurface exit (probe hit k: copy k), and at the first
   ///   BSDF vertex of a blurred frame;
   /// - pair 2: the exit's continuation direction, and that vertex's BSDF direction;

@@ -68,10 +68,9 @@ float coat_probability(const std::optional<DielectricCoat>& coat, float cos_o, R
 /// The coat branch's continuation: a direction sampled from the coat's lobe (its light
 /// samples are coat_direct's, taken on both branches).
 Scatter scatter_coat(const DielectricCoat& coat, const ShadingPoint& xo, const Frame& frame, Vec3 wo_local,
-                     float p_coat, BounceSampler& bs) {
+                     float p_coat, Vec2 u_dir) {
   CoatLobe lobe{coat};
   Scatter out;
-  Vec2 u_dir = bs.get(BounceDim::scatter);
   Vec3 wi = coat.sample(wo_local, u_dir);
   float pdf = lobe.pdf(wo_local, wi);
   if (wi.z <= 0 || !(pdf > 0)) return out;
@@ -137,7 +136,10 @@ void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHi
     if (each && !c.profile.active(ch)) continue;
     const uint32_t copy = each ? uint32_t(ch) * 4 : 0;  // copies 0-2 of channel 0, 4-6 of 1, 8-10 of 2
     auto pair = [&](uint32_t k) {
-      return copy + k == 0 ? bs.get(BounceDim::probe) : bs.shifted(BounceDim::probe, copy + k);
+      if (copy + k != 0) return bs.shifted(BounceDim::probe, copy + k);
+      Vec2 u = bs.get(BounceDim::probe);
+      if (c.u1_lo > 0) u.x = std::min((u.x - c.u1_lo) / (1 - c.u1_lo), 0x1.fffffep-1f);
+      return u;
     };
     if (o.axes != ProbeAxes::split) {
       Vec2 u = pair(0);
@@ -184,13 +186,20 @@ void add_entry(const ProbeContext& c, const ShadingPoint& sp, const Material& mi
 
 Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, Rgb albedo,
                            const Frame& frame, Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays) {
-  Vec2 u_branch = bs.get(BounceDim::branch);  // x: coat or subsurface; y: which hit continues
+  Vec2 u_branch = bs.get(BounceDim::branch);  // y: which hit continues
   TextureContext ctx = xo.texture();
   std::optional<DielectricCoat> coat = m.subsurface_coat(ctx);
   float p_coat = coat_probability(coat, wo_local.z, albedo);
   Rgb coat_light = coat ? coat_direct(s, *coat, xo, frame, wo_local, p_coat, bs, rays) : Rgb{};
-  if (u_branch.x < p_coat) {
-    Scatter sc = scatter_coat(*coat, xo, frame, wo_local, p_coat, bs);
+  // Coat or subsurface: nested in the probe pair's x, the coat below p_coat (its direction
+  // from that part rescaled, and y), the probes above it (ProbeContext::u1_lo). With a number
+  // of its own, the branch's choice was stratified apart from the probe, and its product
+  // with what the probe found converged at the Monte Carlo rate (bench/cycles/RESULTS.md
+  // step 11: examples/04_subsurface's marble -22 %, 06_painted_head -15 %).
+  const Vec2 u_probe = bs.get(BounceDim::probe);
+  if (u_probe.x < p_coat) {
+    Scatter sc =
+        scatter_coat(*coat, xo, frame, wo_local, p_coat, {std::min(u_probe.x / p_coat, 0x1.fffffep-1f), u_probe.y});
     sc.direct += coat_light;
     sc.surface_direct = coat_light;
     return sc;
@@ -203,7 +212,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   // Entry: through the coat (T), the boundary term at wo, the branch probability divided out.
   float entry = m.subsurface.boundary.eval(wo_local.z) * (coat ? coat->transmittance(wo_local.z) : 1.0f) / (1 - p_coat);
   ProbeContext c{s, m, xo, Frame::from_normal_tangent(xo.ns, xo.dpdu), m.profile_at(ctx, albedo), albedo, cone_width,
-                 m.subsurface.options};
+                 m.subsurface.options, p_coat};
   if (c.options.adaptive_normal_probability)
     c.options.normal_probability = normal_probability_at(c.options, m.profile_r75_of(c.profile),
                                                          s.accel.curvature(xo.object, xo.prim, xo.time));

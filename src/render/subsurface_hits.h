@@ -46,6 +46,9 @@ struct ProbeContext {
   Rgb albedo;          ///< A(xo)
   float cone_width;    ///< xo's footprint, for the hits' texture lookups
   ProbeOptions options;  ///< the material's, with p_n resolved at xo (normal_probability_at)
+  /// The part [u1_lo, 1) of the first probe pair's x that the probes take (rescaled to
+  /// [0, 1)); below it the path took the coat's branch (scatter_subsurface).
+  float u1_lo = 0;
 };
 
 /// A(xi) of a probe hit `sp` (material `mi`) for the BSSRDF of context `c`, through the
