@@ -153,10 +153,11 @@ void trace_probe(const RenderScene& s, const CameraHit& x, const ProbeSegment& s
 }
 
 /// Radiance brought back along the continuation ray from exit point p: the first segment's
-/// emission weighted against the exit's next-event estimate as trace_path weighs it (uniform
-/// light choice, power heuristic), and beyond a surface hit the integrator's own trace_path on
-/// the Lambertian copy of the scene.
-Rgb continuation(const Scenes& sc, Vec3 p, Vec3 ng, Vec3 wi, float pdf, float time, Sampler& sampler) {
+/// emission weighted against the exit's next-event estimate as trace_path weighs it (the
+/// light sampler's probability of the light at p with the exit lobe's normal n_light, and
+/// the scene's heuristic), and beyond a surface hit the integrator's own trace_path on the
+/// Lambertian copy of the scene.
+Rgb continuation(const Scenes& sc, Vec3 p, Vec3 ng, Vec3 n_light, Vec3 wi, float pdf, float time, Sampler& sampler) {
   const RenderScene& s = *sc.s;
   Ray ray{offset_ray_origin(p, ng, wi), wi, 0.0f, kInf, time};
   auto hit = s.accel.intersect(ray);
@@ -175,13 +176,18 @@ Rgb continuation(const Scenes& sc, Vec3 p, Vec3 ng, Vec3 wi, float pdf, float ti
       Le = l;
     }
   }
-  float pick = s.lights.empty() ? 0.0f : 1.0f / float(s.lights.size());
-  if (light >= 0) return Le * strategy_weight(s.strategy, false, pdf, pick * s.lights[size_t(light)].pdf(p, wi, t));
+  // why the light sampler's pmf: with a uniform 1/N here (the model's first version) the
+  // weights of the two strategies no longer summed to one wherever the sampler prefers a
+  // light; on examples/04's large backlight the model's mean came out 15 % high.
+  auto pick = [&](int l) { return s.light_sampler ? s.light_sampler->pmf(p, n_light, l) : 0.0f; };
+  if (light >= 0)
+    return Le * strategy_weight(s.strategy, false, pdf, pick(light) * s.lights[size_t(light)].pdf(p, wi, t));
   if (!hit) {
     Rgb L;
     for (int li : s.infinite_lights) {
       Rgb e = s.lights[size_t(li)].Le_infinite(wi);
-      if (!e.is_black()) L += e * strategy_weight(s.strategy, false, pdf, pick * s.lights[size_t(li)].pdf(p, wi, kInf));
+      if (!e.is_black())
+        L += e * strategy_weight(s.strategy, false, pdf, pick(li) * s.lights[size_t(li)].pdf(p, wi, kInf));
     }
     return L;
   }
@@ -326,7 +332,8 @@ HitStats exit_samples(const Scenes& sc, const CameraHit& x, const ProbeHit& h, d
       float q = rr ? std::max(0.05f, 1 - (h.a * float(entry * B / p)).max_component()) : 0.0f;
       if (!(rr && rng.uniform() < q)) {
         Sampler sm(hash_values(key, uint32_t(k), uint32_t(i)), px, py, uint32_t(j));
-        I = continuation(sc, h.sp.p_offset, ngi, wi, cosine_hemisphere_pdf(wl.z), x.sp.time, sm) * (B / (1 - q));
+        I = continuation(sc, h.sp.p_offset, ngi, fi.n, wi, cosine_hemisphere_pdf(wl.z), x.sp.time, sm) *
+            (B / (1 - q));
       }
     }
     if (j == 0) hs.i_first = I;
