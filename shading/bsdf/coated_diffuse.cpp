@@ -56,13 +56,12 @@ std::optional<BsdfSample> CoatedDiffuse::sample(Vec3 wo, Vec2 u) const {
   // stratified separately: examples/01_demo's glazed sphere, frame variance at 16 spp
   // -17 %). The diffuse leaf runs backwards, so that the rescaled number meets the coat's
   // at the cut at the same end (bench/cycles/RESULTS.md step 11, the probes' leaves).
-  constexpr float kBelowOne = 0x1.fffffep-1f;
   Vec3 wi;
   if (u.x < p_coat) {
-    wi = coat_.sample(wo, {std::min(u.x / p_coat, kBelowOne), u.y});
+    wi = coat_.sample(wo, {std::min(u.x / p_coat, kOneMinusEpsilon), u.y});
   } else {
-    const float x = std::min((u.x - p_coat) / (1 - p_coat), kBelowOne);
-    wi = square_to_cosine_hemisphere({std::min(1 - x, kBelowOne), u.y});
+    const float x = std::min((u.x - p_coat) / (1 - p_coat), kOneMinusEpsilon);
+    wi = square_to_cosine_hemisphere({std::min(1 - x, kOneMinusEpsilon), u.y});
   }
   if (!(wi.z > 0)) return std::nullopt;
   float pdf = pdf_mixture(wo, wi, p_coat);

@@ -138,7 +138,7 @@ void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHi
     auto pair = [&](uint32_t k) {
       if (copy + k != 0) return bs.shifted(BounceDim::probe, copy + k);
       Vec2 u = bs.get(BounceDim::probe);
-      if (c.u1_lo > 0) u.x = std::min((u.x - c.u1_lo) / (1 - c.u1_lo), 0x1.fffffep-1f);
+      u.x = first_probe_x(c, u.x);
       return u;
     };
     if (o.axes != ProbeAxes::split) {
@@ -199,7 +199,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   const Vec2 u_probe = bs.get(BounceDim::probe);
   if (u_probe.x < p_coat) {
     Scatter sc =
-        scatter_coat(*coat, xo, frame, wo_local, p_coat, {std::min(u_probe.x / p_coat, 0x1.fffffep-1f), u_probe.y});
+        scatter_coat(*coat, xo, frame, wo_local, p_coat, {std::min(u_probe.x / p_coat, kOneMinusEpsilon), u_probe.y});
     sc.direct += coat_light;
     sc.surface_direct = coat_light;
     return sc;

@@ -6,10 +6,12 @@
 /// both produce this list; boundary terms, albedo blend, bump, next-event estimation and
 /// the path's continuation are then the same code for both.
 
+#include <algorithm>
 #include <vector>
 
 #include "shading/material/material.h"
 #include "src/core/frame.h"
+#include "src/core/vec.h"
 
 namespace dermis {
 
@@ -47,9 +49,15 @@ struct ProbeContext {
   float cone_width;    ///< xo's footprint, for the hits' texture lookups
   ProbeOptions options;  ///< the material's, with p_n resolved at xo (normal_probability_at)
   /// The part [u1_lo, 1) of the first probe pair's x that the probes take (rescaled to
-  /// [0, 1)); below it the path took the coat's branch (scatter_subsurface).
+  /// [0, 1): first_probe_x); below it the path took the coat's branch (scatter_subsurface).
   float u1_lo = 0;
 };
+
+/// The first probe pair's x as the probes (or the reference estimator) use it: the part
+/// above c.u1_lo rescaled to [0, 1).
+inline float first_probe_x(const ProbeContext& c, float x) {
+  return c.u1_lo > 0 ? std::min((x - c.u1_lo) / (1 - c.u1_lo), kOneMinusEpsilon) : x;
+}
 
 /// A(xi) of a probe hit `sp` (material `mi`) for the BSSRDF of context `c`, through the
 /// hit's own (coarse) texture context; not looked up at all when xo's albedo_blur is 0 (the

@@ -112,7 +112,7 @@ void sample_reference_hits(const ProbeContext& c, BounceSampler& bs, std::vector
     // after the first pairs' extras 1 .. n - 1).
     Vec2 u = k == 0 ? bs.get(BounceDim::probe) : bs.extra(BounceDim::probe, uint32_t(k));
     // The first pair's x below c.u1_lo chose the coat's branch; the rest is rescaled.
-    if (k == 0 && c.u1_lo > 0) u.x = std::min((u.x - c.u1_lo) / (1 - c.u1_lo), 0x1.fffffep-1f);
+    if (k == 0) u.x = first_probe_x(c, u.x);
     Vec2 v = bs.extra(BounceDim::probe, uint32_t(n + k));
     // Triangle j with probability a_j g_j / total.
     double x = double(u.x) * total;
