@@ -210,9 +210,8 @@ TEST(Sampler, JointPairsAreOneNetWithTheirFirstPair) {
           Vec2 p = s.next_2d();
           padded.push_back({a.x, a.y, p.x, p.y});
         }
-        // t = 4: Sobol's bound for dimensions 0, 1 and 7 (polynomials of degree 1, 1, 5)
-        EXPECT_TRUE(is_net(joint, m, 4)) << "m=" << m << " px=" << px << " k=" << k;
-        EXPECT_FALSE(is_net(padded, m, 4)) << "m=" << m << " px=" << px << " k=" << k;
+        EXPECT_TRUE(is_net(joint, m, 3)) << "m=" << m << " px=" << px << " k=" << k;
+        EXPECT_FALSE(is_net(padded, m, 3)) << "m=" << m << " px=" << px << " k=" << k;
         if (m == 10) {  // Sobol's bound for six
           EXPECT_TRUE(is_net(third, m, 8)) << "px=" << px << " k=" << k;
         }
