@@ -61,11 +61,6 @@ inline float shutter_time_sample(const Sampler& s) {
 /// product of the hit weight and which light lit the exit at the Monte Carlo rate.
 inline constexpr uint32_t kLightPickPair = 3;
 
-class BounceSampler;
-/// The light's choice at a subsurface exit of probe hit stream k (and, k = 0, at the first
-/// BSDF vertex of a blurred frame): y of the net's pair kLightPickPair.
-inline float exit_light_pick(const BounceSampler& bs, uint32_t k);
-
 /// The dimensions of one bounce of one path sample.
 class BounceSampler {
  public:
@@ -80,7 +75,7 @@ class BounceSampler {
   /// The k-th digitally shifted copy of the pair of dimension `d` (Sampler::shifted_2d):
   /// low-discrepancy over the pixel's samples like get(d); k = 0 is get(d)'s pair.
   Vec2 shifted(BounceDim d, uint32_t k) const { return s_.shifted_2d(base_ + uint32_t(d), k); }
-  /// Pair j of the 6D net point whose first pair is shifted(d, k) (Sampler::joint_2d).
+  /// Pair j (0 to 3) of the 8D net point whose first pair is shifted(d, k) (Sampler::joint_2d).
   Vec2 joint(BounceDim d, uint32_t j, uint32_t k) const { return s_.joint_2d(base_ + uint32_t(d), j, k); }
 
  private:
@@ -88,6 +83,8 @@ class BounceSampler {
   uint32_t base_;
 };
 
+/// The light's choice at a subsurface exit of probe hit stream k (and, k = 0, at the first
+/// BSDF vertex of a blurred frame): y of the net's pair kLightPickPair.
 inline float exit_light_pick(const BounceSampler& bs, uint32_t k) {
   return bs.joint(BounceDim::probe, kLightPickPair, k).y;
 }
