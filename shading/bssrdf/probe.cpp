@@ -154,20 +154,11 @@ uint32_t lobe_choices(const RgbProfile& profile, int c, LobeSampling lobes) {
   return std::max(n, 1u);
 }
 
-// The (channel, lobe) choices that u1 spans in sample_probe_along: the caller's channel's
-// lobes (each), or every channel's with a probability (mis).
-uint32_t channel_lobe_choices(const RgbProfile& profile, const ProbeOptions& o, int channel) {
-  if (o.channels == ProbeChannels::each) return lobe_choices(profile, channel, o.lobes);
-  const std::array<float, 3> pcs = channel_probabilities(profile);
-  uint32_t n = 0;
-  for (int c = 0; c < 3; ++c)
-    if (pcs[size_t(c)] > 0) n += lobe_choices(profile, c, o.lobes);
-  return n;
-}
-
+// `axes_before`: how many axes' leaves come before this axis's in u1 (sample_probe: the
+// axis itself; 0 when u1 does not choose the axis).
 std::optional<ProbeSegment> sample_probe_leaf(Vec3 xo, const Frame& frame, const RgbProfile& profile, int axis,
                                               float u1, float u2, const ProbeOptions& o, int channel,
-                                              uint32_t leaf_offset);
+                                              uint32_t axes_before);
 
 }  // namespace
 
@@ -192,10 +183,8 @@ std::optional<ProbeSegment> sample_probe(Vec3 xo, const Frame& frame, const RgbP
       u = rescale(u, 2 * pt, 1 - 2 * pt);
     }
   }
-  // The leaves of the axes before this one come first in u1's order.
-  const uint32_t offset = o.axes != ProbeAxes::normal ? uint32_t(axis) * channel_lobe_choices(profile, o, channel) : 0;
   return sample_probe_leaf(xo, frame, profile, axis, float(std::min(u, double(kOneMinusEpsilon))), u2, o, channel,
-                           offset);
+                           o.axes != ProbeAxes::normal ? uint32_t(axis) : 0);
 }
 
 std::optional<ProbeSegment> sample_probe_along(Vec3 xo, const Frame& frame, const RgbProfile& profile, int axis,
@@ -207,17 +196,19 @@ namespace {
 
 std::optional<ProbeSegment> sample_probe_leaf(Vec3 xo, const Frame& frame, const RgbProfile& profile, int axis,
                                               float u1, float u2, const ProbeOptions& o, int channel,
-                                              uint32_t leaf) {
+                                              uint32_t axes_before) {
   int active = profile.active_count();
   if (active == 0) return std::nullopt;
   ProbeSegment seg;
   seg.axis = axis;
   double u = std::clamp(double(u1), 0.0, double(kOneMinusEpsilon));
+  uint32_t leaf = 0;  // the (axis, channel, lobe) leaf of u1 this probe's falls in
 
   if (o.channels == ProbeChannels::each) {
     // The caller's channel (one probe per active channel).
     if (channel < 0 || channel > 2 || !profile.active(channel)) return std::nullopt;
     seg.channel = channel;
+    leaf = axes_before * lobe_choices(profile, channel, o.lobes);
   } else {
     // Channel: by channel_probability, reusing u.
     DERMIS_CHECK(channel < 0);
@@ -238,7 +229,12 @@ std::optional<ProbeSegment> sample_probe_leaf(Vec3 xo, const Frame& frame, const
     }
     if (seg.channel < 0) return std::nullopt;
     u = rescale(u, sel_lo, sel_p);
-    leaf += before;
+    // The leaves of the axes before this one: every channel's with a probability, each.
+    uint32_t per_axis = 0;
+    if (axes_before > 0)
+      for (int c = 0; c < 3; ++c)
+        if (pcs[size_t(c)] > 0) per_axis += lobe_choices(profile, c, o.lobes);
+    leaf = axes_before * per_axis + before;
   }
 
   // Lobe: by weight (mis) or the widest, reusing u again.
