@@ -334,33 +334,35 @@ TEST(SubsurfaceFurnace, WhiteCoatedSlabReturnsWhatAWhiteCoatedDiffuseDoesAndNeve
   // than the coat branch's continuation. Both estimators (the coat's branch is chosen by the
   // first probe pair's x, and the probes, or the reference's first pair, take the rest of
   // it rescaled).
-  for (SubsurfaceEstimator estimator : {SubsurfaceEstimator::probe, SubsurfaceEstimator::reference})
-  for (float angle : {0.0f, 60.0f}) {
-    MaterialDesc sss = subsurface_material();
-    sss.albedo = Rgb(1);
-    sss.ior = 1.5f;
-    sss.subsurface.coat = true;
-    sss.subsurface.coat_roughness = 0.3f;
-    sss.subsurface.estimator = estimator;
-    MaterialDesc cd;
-    cd.type = MaterialType::CoatedDiffuse;
-    cd.albedo = Rgb(1);
-    cd.roughness = 0.3f;
-    cd.ior = 1.5f;
-    // why more samples for the reference: its per-sample variance is many times the probes'
-    // here.
-    const int spp = estimator == SubsurfaceEstimator::reference ? 768 : 64;
-    Image a = oblique_slab(sss, angle, 1, spp), b = oblique_slab(cd, angle, 2, spp);
-    for (int c = 0; c < 3; ++c) {
-      auto d = test::channel_difference(a, b, c, true);
-      ASSERT_GT(d.n, 400);
-      EXPECT_NEAR(d.mean, 0, 4 * d.std_error) << "angle " << angle << " channel " << c << " estimator " << int(estimator);
-      test::MeanVar mv;
-      for (int y = 0; y < a.height; ++y)
-        for (int x = 0; x < a.width; ++x) mv.add(a.pixel(x, y)[c]);
-      EXPECT_LT(mv.mean, 1 + 4 * mv.std_error()) << "angle " << angle << " channel " << c;
-      // Power: the test sees a gain of 2 % (4 % with the noisier reference).
-      EXPECT_LT(4 * d.std_error, estimator == SubsurfaceEstimator::reference ? 0.04 : 0.02) << "angle " << angle;
+  for (SubsurfaceEstimator estimator : {SubsurfaceEstimator::probe, SubsurfaceEstimator::reference}) {
+    for (float angle : {0.0f, 60.0f}) {
+      MaterialDesc sss = subsurface_material();
+      sss.albedo = Rgb(1);
+      sss.ior = 1.5f;
+      sss.subsurface.coat = true;
+      sss.subsurface.coat_roughness = 0.3f;
+      sss.subsurface.estimator = estimator;
+      MaterialDesc cd;
+      cd.type = MaterialType::CoatedDiffuse;
+      cd.albedo = Rgb(1);
+      cd.roughness = 0.3f;
+      cd.ior = 1.5f;
+      // why more samples for the reference: its per-sample variance is many times the probes'
+      // here.
+      const int spp = estimator == SubsurfaceEstimator::reference ? 768 : 64;
+      Image a = oblique_slab(sss, angle, 1, spp), b = oblique_slab(cd, angle, 2, spp);
+      for (int c = 0; c < 3; ++c) {
+        auto d = test::channel_difference(a, b, c, true);
+        ASSERT_GT(d.n, 400);
+        EXPECT_NEAR(d.mean, 0, 4 * d.std_error)
+            << "angle " << angle << " channel " << c << " estimator " << int(estimator);
+        test::MeanVar mv;
+        for (int y = 0; y < a.height; ++y)
+          for (int x = 0; x < a.width; ++x) mv.add(a.pixel(x, y)[c]);
+        EXPECT_LT(mv.mean, 1 + 4 * mv.std_error()) << "angle " << angle << " channel " << c;
+        // Power: the test sees a gain of 2 % (4 % with the noisier reference).
+        EXPECT_LT(4 * d.std_error, estimator == SubsurfaceEstimator::reference ? 0.04 : 0.02) << "angle " << angle;
+      }
     }
   }
 }

@@ -184,8 +184,7 @@ TEST_P(CoatedChi2, PdfIntegratesToOneLessTheRejectedSamples) {
   double integral = integrate_sphere([&](Vec3 wi) { return double(b.pdf(wo, wi)); });
   MeanVar valid;
   Pcg32 rng(31);
-  for (int i = 0; i < 200000; ++i)
-    valid.add(b.sample(wo, Vec2(rng.uniform(), rng.uniform())) ? 1.0 : 0.0);
+  for (int i = 0; i < 200000; ++i) valid.add(b.sample(wo, Vec2(rng.uniform(), rng.uniform())) ? 1.0 : 0.0);
   EXPECT_LE(integral, 1.0 + 1e-4);
   EXPECT_NEAR(integral, valid.mean, 4 * valid.std_error() + 1e-4);
   if (c.roughness <= 0.3f && c.theta_deg < 60) {
@@ -216,8 +215,6 @@ TEST(CoatedNegative, ChiSquareRejectsAMixtureWithTheWrongLobeWeights) {
 
 // ---------------------------------------------------------------- energy
 
-// Directional albedo for albedo 1 by Monte Carlo through sample(): never above 1 (within
-// its standard error), at every angle, roughness and index.
 TEST(CoatedDiffuse, TheLobeChoiceIsNestedInTheFirstNumber) {
   // u.x below coat_probability takes the coat (a near-mirror lobe here: the direction is
   // close to the reflection), above it the diffuse lobe with u.x rescaled and mirrored: the
@@ -240,8 +237,8 @@ TEST(CoatedDiffuse, TheLobeChoiceIsNestedInTheFirstNumber) {
       }
     } else {
       ASSERT_TRUE(s) << "x " << x;
-      const float r = std::min((x - p) / (1 - p), 0x1.fffffep-1f);
-      const Vec3 want = square_to_cosine_hemisphere(Vec2(std::min(1 - r, 0x1.fffffep-1f), y));
+      const float r = std::min((x - p) / (1 - p), kOneMinusEpsilon);
+      const Vec3 want = square_to_cosine_hemisphere(Vec2(std::min(1 - r, kOneMinusEpsilon), y));
       EXPECT_EQ(s->wi.x, want.x) << "x " << x;
       EXPECT_EQ(s->wi.y, want.y) << "x " << x;
       EXPECT_EQ(s->wi.z, want.z) << "x " << x;
@@ -250,6 +247,8 @@ TEST(CoatedDiffuse, TheLobeChoiceIsNestedInTheFirstNumber) {
   EXPECT_GT(coat, 0);
 }
 
+// Directional albedo for albedo 1 by Monte Carlo through sample(): never above 1 (within
+// its standard error), at every angle, roughness and index.
 TEST(CoatedDiffuse, WhiteAlbedoNeverCreatesEnergy) {
   Pcg32 rng(51);
   for (float rough : {0.0f, 0.1f, 0.3f, 0.5f, 0.7f, 1.0f})
