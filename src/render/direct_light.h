@@ -69,4 +69,37 @@ Rgb sample_direct(const RenderScene& s, const ShadingPoint& sp, const Frame& fra
   return f * ls->Li * (std::abs(wi_local.z) * w / (ls->pdf * pick));
 }
 
+/// The BSDF strategy's MIS weight for emission of `light` reached from p along d (at
+/// distance t; infinity for lights at infinity) by a direction sampled with solid-angle
+/// density `pdf`, against the light strategy of next-event estimation at p with normal
+/// n_light (its choice of the light there and the light's own density).
+inline float bsdf_strategy_weight(const RenderScene& s, Vec3 p, Vec3 n_light, float pdf, int light, Vec3 d, float t) {
+  float pick = s.light_sampler ? s.light_sampler->pmf(p, n_light, light) : 0.0f;
+  if (!(pick > 0)) return strategy_weight(s.strategy, false, pdf, 0);
+  return strategy_weight(s.strategy, false, pdf, pick * s.lights[size_t(light)].pdf(p, d, t));
+}
+
+/// The BSDF strategy of next-event estimation traced as a ray of its own: the emission a ray
+/// from sp along wi (world space, sampled with solid-angle density `pdf`) reaches, times its
+/// MIS weight against the light strategy at sp with normal n_light. For a lobe whose
+/// directions the path does not always continue with (a subsurface entry's coat): the path
+/// then finds its emission in the continuation, and both would count it.
+inline Rgb emission_along(const RenderScene& s, const ShadingPoint& sp, Vec3 n_light, Vec3 wi, float pdf, float time,
+                          uint64_t& rays) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const Ray ray{offset_ray_origin(sp.p_offset, sp.ng, wi), wi, 0.0f, kInf, time};
+  ++rays;
+  if (auto hit = s.accel.intersect(ray, HitScope::SurfacesAndLights)) {
+    if (hit->light < 0) return {};
+    return s.lights[size_t(hit->light)].radiance() *
+           bsdf_strategy_weight(s, sp.p_offset, n_light, pdf, hit->light, wi, hit->t);
+  }
+  Rgb L;
+  for (int li : s.infinite_lights) {
+    Rgb Le = s.lights[size_t(li)].Le_infinite(wi);
+    if (!Le.is_black()) L += Le * bsdf_strategy_weight(s, sp.p_offset, n_light, pdf, li, wi, kInf);
+  }
+  return L;
+}
+
 }  // namespace dermis

@@ -82,14 +82,12 @@ struct Emission {
   float prev_pdf = 0;  ///< solid-angle pdf of the sample that made the ray
   Vec3 prev_p;
   Vec3 prev_n;  ///< the normal next-event estimation chose its light with there (the pmf depends on it)
+  float scale = 1;  ///< Scatter::emission_scale of the sample that made the ray
 };
 
 float emission_weight(const RenderScene& s, const Emission& e, int light, Vec3 d, float t) {
   if (e.from_camera) return 1;
-  // The probability next-event estimation at prev_p had of choosing this light.
-  float pick = s.light_sampler ? s.light_sampler->pmf(e.prev_p, e.prev_n, light) : 0.0f;
-  if (!(pick > 0)) return strategy_weight(s.strategy, false, e.prev_pdf, 0);
-  return strategy_weight(s.strategy, false, e.prev_pdf, pick * s.lights[size_t(light)].pdf(e.prev_p, d, t));
+  return e.scale * bsdf_strategy_weight(s, e.prev_p, e.prev_n, e.prev_pdf, light, d, t);
 }
 
 }  // namespace
@@ -161,7 +159,7 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
     if (!sc.next) break;
     beta *= sc.weight;
     if (beta.is_black() || !beta.is_finite()) break;
-    em = {false, sc.pdf, sc.p, sc.n_light};
+    em = {false, sc.pdf, sc.p, sc.n_light, sc.emission_scale};
     if (depth + 1 >= set.rr_depth) {
       // Russian roulette on the throughput; survivors are reweighted (unbiased).
       float q = std::max(0.05f, 1 - beta.max_component());

@@ -25,7 +25,8 @@ enum class BounceDim : uint32_t {
                  ///< branch within the probe pair, scatter_subsurface)
   light = 1,     ///< the light sample at a BSDF vertex (but the first of a blurred frame: the net's
                  ///< pair 1, below), and the coat's (shifted) at a subsurface entry
-  scatter = 2,   ///< the BSDF direction (the same exception)
+  scatter = 2,   ///< the BSDF direction (the same exception); at a subsurface entry's subsurface
+                 ///< branch, the coat's direction traced for the emission it reaches
   roulette = 3,  ///< x: Russian roulette
   /// The vertex's net (BounceSampler::joint: one 8D Owen-scrambled Sobol' point):
   /// - pair 0: a subsurface entry's coat branch (x below p_coat, then the coat's direction)

@@ -27,14 +27,12 @@ struct ExitLobe {
 };
 
 /// The coat's specular reflection (DielectricCoat), as a lobe for next-event estimation.
-/// Its light samples are taken at every sample, its direction only on the coat branch
-/// (probability p_coat): the density the light strategy is weighed against is p_coat times
-/// the lobe's (Veach's one-sample model for the BSDF strategy only).
+/// Both of its strategies are taken at every sample (coat_direct, scatter_coat), so the light
+/// strategy is weighed against the lobe's own density.
 struct CoatLobe {
   const DielectricCoat& coat;
-  float p_branch = 1;
   Rgb eval(Vec3 wo, Vec3 wi) const { return Rgb(coat.eval(wo, wi)); }
-  float pdf(Vec3 wo, Vec3 wi) const { return p_branch * coat.pdf(wo, wi); }
+  float pdf(Vec3 wo, Vec3 wi) const { return coat.pdf(wo, wi); }
 };
 
 /// The light pairs of the coat's next-event estimate: a shifted copy of its own, so that it
@@ -42,14 +40,15 @@ struct CoatLobe {
 /// sample.
 constexpr uint32_t kCoatLightStream = 0xc0a7u;
 
-/// The coat's reflection of the lights at xo, estimated at every sample whichever branch
-/// the path takes: light sampling weighed against the coat branch's BSDF sampling. (Taken
-/// only on the coat branch and divided by p_coat, as before, a highlight of a bright light
-/// came from the few samples that chose the coat, with 1 / p_coat, up to 20, times its
-/// value: the heaviest tail of a coated subsurface material.)
+/// The coat's reflection of the lights at xo by light sampling, at every sample whichever
+/// branch the path takes. Its BSDF strategy is taken at every sample too: on the coat branch
+/// by the continuation (whose emission counts p_coat times its weight, scatter_coat), on the
+/// subsurface branch by a ray of its own (coat_emission). Taken only on the coat branch and
+/// divided by p_coat, a highlight of a bright light came from the few samples that chose
+/// the coat, with 1 / p_coat, up to 20, times its value.
 Rgb coat_direct(const RenderScene& s, const DielectricCoat& coat, const ShadingPoint& xo, const Frame& frame,
-                Vec3 wo_local, float p_coat, BounceSampler& bs, uint64_t& rays) {
-  CoatLobe lobe{coat, p_coat};
+                Vec3 wo_local, BounceSampler& bs, uint64_t& rays) {
+  CoatLobe lobe{coat};
   Vec2 u_light = bs.shifted(BounceDim::light, kCoatLightStream);
   float u_pick = bs.shifted(BounceDim::pick, kCoatLightStream).x;
   return sample_direct(s, xo, frame, lobe, wo_local, xo.time, u_pick, u_light, rays);
@@ -66,7 +65,9 @@ float coat_probability(const std::optional<DielectricCoat>& coat, float cos_o, R
 }
 
 /// The coat branch's continuation: a direction sampled from the coat's lobe (its light
-/// samples are coat_direct's, taken on both branches).
+/// samples are coat_direct's, taken on both branches). The emission it finds counts p_coat
+/// times its MIS weight: the branch's 1 / p_coat in the throughput cancels, so that it is the
+/// BSDF strategy's estimate of this sample, as coat_emission's is on the other branch.
 Scatter scatter_coat(const DielectricCoat& coat, const ShadingPoint& xo, const Frame& frame, Vec3 wo_local,
                      float p_coat, Vec2 u_dir) {
   CoatLobe lobe{coat};
@@ -82,11 +83,23 @@ Scatter scatter_coat(const DielectricCoat& coat, const ShadingPoint& xo, const F
   out.ng = xo.ng;
   out.n_light = frame.n;
   out.weight = lobe.eval(wo_local, wi) * (wi.z / (pdf * p_coat));
-  // why p_coat pdf: a light this direction reaches is weighed against the coat's light
-  // samples, which coat_direct takes at every sample against that same density; the two
-  // MIS weights are then a partition of unity.
-  out.pdf = p_coat * pdf;
+  out.pdf = pdf;
+  out.emission_scale = p_coat;
   return out;
+}
+
+/// The coat's BSDF strategy on the subsurface branch: a direction from the coat's lobe
+/// (`u`, a pair of its own) traced for the emission it reaches, f cos / pdf times it.
+Rgb coat_emission(const RenderScene& s, const DielectricCoat& coat, const ShadingPoint& xo, const Frame& frame,
+                  Vec3 wo_local, Vec2 u, uint64_t& rays) {
+  Vec3 wi = coat.sample(wo_local, u);
+  float pdf = coat.pdf(wo_local, wi);
+  if (wi.z <= 0 || !(pdf > 0)) return {};
+  Vec3 w = frame.to_world(wi);
+  if (!xo.offset && dot(w, xo.ng) <= 0) return {};  // as scatter_coat
+  float f = coat.eval(wo_local, wi);
+  if (!(f > 0)) return {};
+  return emission_along(s, xo, frame.n, w, pdf, xo.time, rays) * (f * wi.z / pdf);
 }
 
 /// Trace one probe against the set's surfaces at the ray's time; append every hit with its
@@ -190,7 +203,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   TextureContext ctx = xo.texture();
   std::optional<DielectricCoat> coat = m.subsurface_coat(ctx);
   float p_coat = coat_probability(coat, wo_local.z, albedo);
-  Rgb coat_light = coat ? coat_direct(s, *coat, xo, frame, wo_local, p_coat, bs, rays) : Rgb{};
+  Rgb coat_light = coat ? coat_direct(s, *coat, xo, frame, wo_local, bs, rays) : Rgb{};
   // Coat or subsurface: nested in the probe pair's x, the coat below p_coat (its direction
   // from that part rescaled, and y), the probes above it (ProbeContext::u1_lo). With a number
   // of its own, the branch's choice was stratified apart from the probe, and its product
@@ -205,6 +218,8 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     return sc;
   }
 
+  // The coat's BSDF strategy, which the coat branch takes through its continuation.
+  if (coat) coat_light += coat_emission(s, *coat, xo, frame, wo_local, bs.get(BounceDim::scatter), rays);
   Scatter out;
   out.direct = coat_light;
   out.surface_direct = coat_light;

@@ -36,6 +36,9 @@ struct Scatter {
   Vec3 n_light;             ///< normal with which next-event estimation chose its light at p
   Rgb weight;               ///< throughput multiplier f cos / pdf (and the probe weights)
   float pdf = 0;            ///< solid-angle pdf of wi (for MIS of emission found next)
+  /// Emission found next counts this times its MIS weight: below 1 where `direct` already
+  /// holds the BSDF strategy's estimate on the other branches (a subsurface entry's coat).
+  float emission_scale = 1;
   bool subsurface = false;  ///< the event went through the subsurface (for the sss AOV)
   /// The part of `direct` reflected at the surface, not through the medium (a coat's light
   /// samples, taken on both branches): left out of the sss AOV.

@@ -367,5 +367,70 @@ TEST(SubsurfaceFurnace, WhiteCoatedSlabReturnsWhatAWhiteCoatedDiffuseDoesAndNeve
   }
 }
 
+/// The coat's reflection of a quad light in its mirror direction, 60 degrees off the normal
+/// of the slab: `m` on the slab, one sample per pixel, one bounce; the beauty and the sss
+/// AOV.
+Image coat_highlight(const MaterialDesc& m, uint64_t seed) {
+  const float a = 60 * kPi / 180;
+  auto s = test::empty_scene(48, 48, 1, 6, {0, 10 * std::cos(a), 10 * std::sin(a)});
+  s->settings.seed = seed;
+  s->settings.max_depth = 1;
+  s->settings.aovs = {"sss"};
+  test::add_mesh(*s, box({-8, -6, -8}, {8, 0, 8}), test::add_material(*s, m));
+  s->accel.commit();
+  LightDesc quad;
+  quad.type = LightType::Quad;
+  quad.intensity = 4;
+  const Vec3 centre{0, 3 * std::cos(a), -3 * std::sin(a)};
+  quad.edge_u = {3, 0, 0};
+  quad.edge_v = Vec3{0, std::sin(a), std::cos(a)} * 3.0f;  // emits along cross(u, v): towards the slab
+  quad.corner = centre - quad.edge_u * 0.5f - quad.edge_v * 0.5f;
+  test::add_light(*s, quad);
+  return render_frame(*s, {});
+}
+
+TEST(SubsurfaceCoat, ItsHighlightConvergesAsACoatedDiffusesDoesWhicheverBranchThePathTakes) {
+  // The reflection of a bright light in a glossy coat comes mostly from the coat's BSDF
+  // strategy. A path continues through the coat with probability p_coat only (0.05 here:
+  // a white medium under a coat of ior 1.5). Taken on that branch alone, divided by p_coat,
+  // the highlight's variance was many times what the coat's own estimator gives. With both
+  // strategies at every sample (the continuation on the coat branch, a ray of its own on the
+  // subsurface branch), what the slab reflects at its surface (beauty - sss) is the
+  // estimator of a coated-diffuse BSDF with a black base and the same coat: the same mean,
+  // and the same variance within its standard error.
+  MaterialDesc sss = subsurface_material();
+  sss.albedo = Rgb(1);
+  sss.ior = 1.5f;
+  sss.subsurface.coat = true;
+  sss.subsurface.coat_roughness = 0.15f;
+  MaterialDesc cd;
+  cd.type = MaterialType::CoatedDiffuse;
+  cd.albedo = Rgb(0);
+  cd.roughness = 0.15f;
+  cd.ior = 1.5f;
+  // Per pixel: one sample's green surface reflection, from two seeds; their squared
+  // difference halved estimates the variance whatever the highlight's shape across pixels.
+  auto surface = [](const Image& img, int x, int y) {
+    int c = img.channel_index("sss.G");
+    return double(img.pixel(x, y)[1]) - (c >= 0 ? double(img.pixel(x, y)[c]) : 0.0);
+  };
+  Image a1 = coat_highlight(sss, 1), a2 = coat_highlight(sss, 2);
+  Image b1 = coat_highlight(cd, 3), b2 = coat_highlight(cd, 4);
+  test::MeanVar mean_a, mean_b, var_a, var_b;
+  for (int y = 0; y < a1.height; ++y)
+    for (int x = 0; x < a1.width; ++x) {
+      double p = surface(a1, x, y), q = surface(a2, x, y), r = surface(b1, x, y), t = surface(b2, x, y);
+      mean_a.add(0.5 * (p + q));
+      mean_b.add(0.5 * (r + t));
+      var_a.add(0.5 * (p - q) * (p - q));
+      var_b.add(0.5 * (r - t) * (r - t));
+    }
+  ASSERT_GT(mean_b.mean, 20 * mean_b.std_error());  // the highlight is there
+  EXPECT_NEAR(mean_a.mean, mean_b.mean, 4 * std::hypot(mean_a.std_error(), mean_b.std_error()));
+  EXPECT_NEAR(var_a.mean, var_b.mean, 4 * std::hypot(var_a.std_error(), var_b.std_error()))
+      << "variance of the coat's reflection: coated subsurface " << var_a.mean << ", coated diffuse " << var_b.mean
+      << " (means " << mean_a.mean << ", " << mean_b.mean << ")";
+}
+
 }  // namespace
 }  // namespace dermis
