@@ -148,6 +148,7 @@ struct Accel::Impl {
   RTCScene scene = nullptr;
   std::vector<Object> objects;
   std::vector<RTCScene> probe_scenes;  // by set id (null for an empty set)
+  std::vector<std::pair<Vec3, Vec3>> set_bounds;  // by set id (empty: lo > hi)
   Vec3 lo{std::numeric_limits<float>::infinity()}, hi{-std::numeric_limits<float>::infinity()};
   size_t bytes = 0;
   LightGeometry lights;
@@ -255,13 +256,54 @@ void Accel::set_probe_set(uint32_t object, uint32_t set) {
   impl_->objects[object].set = int(set);
 }
 
+namespace {
+
+/// A box holding object `o` at every time (Accel::probe_set_bounds).
+void grow_by_object(const Object& o, Vec3& lo, Vec3& hi) {
+  if (o.steps.empty()) {
+    for (size_t k = 0; k < o.mesh.time_steps(); ++k)
+      for (const Vec3& p : o.mesh.step_positions(k)) {
+        lo = vmin(lo, p);
+        hi = vmax(hi, p);
+      }
+    return;
+  }
+  // World point T(t) + R(t) S(t) p: T(t) on the segments between the steps' translations,
+  // |S(t) p| at most the largest scale component times |p|, whatever R(t).
+  float reach = 0;
+  for (size_t k = 0; k < o.mesh.time_steps(); ++k)
+    for (const Vec3& p : o.mesh.step_positions(k)) reach = std::max(reach, length(p));
+  float scale = 0;
+  for (const Trs& t : o.steps)
+    for (int i = 0; i < 3; ++i) scale = std::max(scale, std::abs(t.scale[i]));
+  const Vec3 grow(reach * scale);
+  for (const Trs& t : o.steps) {
+    lo = vmin(lo, t.translate - grow);
+    hi = vmax(hi, t.translate + grow);
+  }
+}
+
+}  // namespace
+
+bool Accel::probe_set_bounds(uint32_t set, Vec3& lo, Vec3& hi) const {
+  if (set >= impl_->set_bounds.size()) return false;
+  lo = impl_->set_bounds[set].first;
+  hi = impl_->set_bounds[set].second;
+  return lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z;
+}
+
 void Accel::commit() {
   rtcCommitScene(impl_->scene);
   check_embree("building the BVH");
+  const float inf = std::numeric_limits<float>::infinity();
+  impl_->set_bounds.clear();
   for (size_t id = 0; id < impl_->objects.size(); ++id) {
     Object& o = impl_->objects[id];
     if (o.set < 0) continue;
     if (impl_->probe_scenes.size() <= size_t(o.set)) impl_->probe_scenes.resize(size_t(o.set) + 1, nullptr);
+    if (impl_->set_bounds.size() <= size_t(o.set))
+      impl_->set_bounds.resize(size_t(o.set) + 1, {Vec3(inf), Vec3(-inf)});
+    grow_by_object(o, impl_->set_bounds[size_t(o.set)].first, impl_->set_bounds[size_t(o.set)].second);
     RTCScene& ps = impl_->probe_scenes[size_t(o.set)];
     if (!ps) {
       ps = rtcNewScene(embree_device());

@@ -143,6 +143,12 @@ class Accel {
   void set_ray_log(std::vector<RayRecord>* log) { log_ = log; }
   /// World bounds of all meshes at all steps (valid after commit()).
   void bounds(Vec3& lo, Vec3& hi) const;
+  /// A box holding every surface point of subsurface set `set` at every time of the frame
+  /// (valid after commit()): its meshes' points at all steps (linear motion stays between
+  /// them) and, for a rigid instance, the box of its translations grown by its largest scale
+  /// times its farthest point from its origin (what any rotation keeps). False for a set
+  /// without objects.
+  bool probe_set_bounds(uint32_t set, Vec3& lo, Vec3& hi) const;
   /// Bytes of vertex and index data handed to Embree.
   size_t geometry_bytes() const;
 

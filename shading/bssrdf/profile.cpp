@@ -179,6 +179,15 @@ float Lobe::sample_radius(float u) const {
   return std::clamp(float(r), 0.0f, rmax_);
 }
 
+Lobe Lobe::truncated(float r) const {
+  if (!(r > 0) || !std::isfinite(r) || r >= rmax_) return *this;
+  // why the kept mass from the float radius: pdf_disk must integrate to 1 over the disk
+  // actually stored (as the factories do).
+  double kept = cdf_untruncated(double(r));
+  if (!(kept > 0)) return *this;  // nothing representable inside r: keep the lobe whole
+  return Lobe(kind_, param_, r, kept);
+}
+
 ChannelProfile ChannelProfile::normalized(const LobeList& lobes) {
   ChannelProfile c;
   double sum = 0;
@@ -207,7 +216,10 @@ float ChannelProfile::rmax() const {
 int ChannelProfile::widest() const {
   int best = -1;
   for (int k = 0; k < int(lobes.size()); ++k)
-    if (best < 0 || lobes[k].lobe.rmax() > lobes[best].lobe.rmax()) best = k;
+    if (best < 0 || lobes[k].lobe.rmax() > lobes[best].lobe.rmax() ||
+        (lobes[k].lobe.rmax() == lobes[best].lobe.rmax() &&
+         lobes[k].lobe.kept_fraction() < lobes[best].lobe.kept_fraction()))
+      best = k;
   return best;
 }
 
@@ -234,6 +246,13 @@ float RgbProfile::rmax() const {
   for (int c = 0; c < 3; ++c)
     if (active(c)) m = std::max(m, channels[c].rmax());
   return m;
+}
+
+RgbProfile RgbProfile::truncated(float r) const {
+  RgbProfile t = *this;
+  for (ChannelProfile& ch : t.channels)
+    for (WeightedLobe& l : ch.lobes) l.lobe = l.lobe.truncated(r);
+  return t;
 }
 
 float burley_scaling(float albedo, BurleyFit fit) {

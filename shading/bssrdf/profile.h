@@ -78,6 +78,10 @@ class Lobe {
   /// [0, rmax] for the cubic, whose CDF 1 - 5(1-t)^4 + 4(1-t)^5 is a quintic in t = r/Rmax.
   /// Returns a radius in [0, rmax()].
   float sample_radius(float u) const;
+  /// The same lobe cut at radius min(r, rmax()) and renormalized there: a sampling density
+  /// for a shading point whose surfaces all lie within r (the probes' disks, see
+  /// RgbProfile::truncated). *this when r >= rmax() or r is not positive and finite.
+  Lobe truncated(float r) const;
 
  private:
   Lobe(LobeKind kind, float param, float rmax, double kept) : kind_(kind), param_(param), rmax_(rmax), kept_(kept) {}
@@ -111,7 +115,8 @@ struct ChannelProfile {
   float eval(float r) const;
   /// Largest lobe radius (length); 0 for an empty channel.
   float rmax() const;
-  /// Index of the lobe with the largest rmax() (the first one on ties); -1 if empty.
+  /// Index of the lobe with the largest rmax() (on ties, as after truncation, the one with
+  /// the least kept fraction, i.e. the widest before it; then the first); -1 if empty.
   int widest() const;
 };
 
@@ -140,6 +145,11 @@ struct RgbProfile {
   /// Largest lobe radius over the active channels: the radius of the one sphere around the
   /// shading point that bounds every probe (length); 0 if nothing is active.
   float rmax() const;
+  /// Every lobe truncated at r (Lobe::truncated), the albedo and channel weights kept: the
+  /// probes' sampling profile at a shading point whose subsurface set lies within r of it.
+  /// Sampling within r only loses no hit there, and a probe that could find none is not
+  /// drawn. The BSSRDF itself stays this profile.
+  RgbProfile truncated(float r) const;
 };
 
 /// The albedo-to-shape fits of Christensen and Burley 2015: s(A) such that the profile

@@ -102,6 +102,23 @@ Rgb coat_emission(const RenderScene& s, const DielectricCoat& coat, const Shadin
   return emission_along(s, xo, frame.n, w, pdf, xo.time, rays) * (f * wi.z / pdf);
 }
 
+/// Sets the probes' sampling profile of `c` (ProbeContext::sampling): its profile truncated
+/// at the distance from xo to the farthest corner of the set's bounds, which no surface of
+/// the set is beyond at any time. Where a profile is wider than its object (a small candle
+/// of wax), the radii it would sample beyond that find nothing; every probe is now drawn
+/// where the set can be.
+void set_sampling_profile(ProbeContext& c) {
+  c.sampling = &c.profile;
+  Vec3 lo, hi;
+  if (!c.s.accel.probe_set_bounds(c.m.subsurface.set, lo, hi)) return;
+  Vec3 far = vmax(c.xo.p - lo, hi - c.xo.p);
+  // why the margin: hit points are interpolated from the triangles' corners in float.
+  float reach = length(far) * (1 + 1e-3f) + 1e-6f * (length(lo) + length(hi));
+  if (!(reach < c.profile.rmax())) return;
+  c.truncated = c.profile.truncated(reach);
+  c.sampling = &c.truncated;
+}
+
 /// Trace one probe against the set's surfaces at the ray's time; append every hit with its
 /// weight to `out`.
 void trace_probe(const ProbeContext& c, const ProbeSegment& seg, uint32_t probe_index, std::vector<ProbeHit>& out,
@@ -120,14 +137,14 @@ void trace_probe(const ProbeContext& c, const ProbeSegment& seg, uint32_t probe_
     const Material& mi = c.s.material(sp.object);
     // why: probe scenes hold only subsurface objects of the set; anything else is a bug.
     if (!mi.is_subsurface()) continue;
-    float w = probe_hit_weight(c.xo.p, c.frame, c.profile, seg, sp.p, sp.ng, c.options);
+    float w = probe_hit_weight(c.xo.p, c.frame, *c.sampling, seg, sp.p, sp.ng, c.options);
     if (c.m.subsurface.test.radial_disk_weight) w *= radial_disk_factor(c.xo.p, sp.p, seg);
     if (!(w > 0)) continue;
     const size_t before = out.size();
     const uint32_t stream = probe_index * ProbeHit::kHitStreams + along;
     if (c.options.channels == ProbeChannels::each)
       add_entry(c, sp, mi, length(c.xo.p - sp.p), w, stream, out, seg.channel,
-                probe_all_channels_weight(c.xo.p, c.frame, c.profile, sp.p, sp.ng, c.options));
+                probe_all_channels_weight(c.xo.p, c.frame, *c.sampling, sp.p, sp.ng, c.options));
     else
       add_entry(c, sp, mi, length(c.xo.p - sp.p), w, stream, out);
     if (out.size() > before) along = std::min(along + 1, ProbeHit::kHitStreams - 1);
@@ -156,7 +173,7 @@ void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHi
     };
     if (o.axes != ProbeAxes::split) {
       Vec2 u = pair(0);
-      if (auto seg = sample_probe(c.xo.p, c.frame, c.profile, u.x, u.y, o, ch))
+      if (auto seg = sample_probe(c.xo.p, c.frame, *c.sampling, u.x, u.y, o, ch))
         trace_probe(c, *seg, probe_index, hits, rays);
       ++probe_index;
       continue;
@@ -167,7 +184,7 @@ void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHi
     for (uint32_t k = 0; k < 3; ++k, ++probe_index) {
       int a = order[k];
       Vec2 ua = pair(a == 2 ? 0 : uint32_t(1 + a));
-      if (auto seg = sample_probe_along(c.xo.p, c.frame, c.profile, a, ua.x, ua.y, o, ch))
+      if (auto seg = sample_probe_along(c.xo.p, c.frame, *c.sampling, a, ua.x, ua.y, o, ch))
         trace_probe(c, *seg, probe_index, hits, rays);
     }
   }
@@ -227,10 +244,11 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   // Entry: through the coat (T), the boundary term at wo, the branch probability divided out.
   float entry = m.subsurface.boundary.eval(wo_local.z) * (coat ? coat->transmittance(wo_local.z) : 1.0f) / (1 - p_coat);
   ProbeContext c{s, m, xo, Frame::from_normal_tangent(xo.ns, xo.dpdu), m.profile_at(ctx, albedo), albedo, cone_width,
-                 m.subsurface.options, p_coat};
+                 m.subsurface.options, p_coat, nullptr, {}};
   if (c.options.adaptive_normal_probability)
     c.options.normal_probability = normal_probability_at(c.options, m.profile_r75_of(c.profile),
                                                          s.accel.curvature(xo.object, xo.prim, xo.time));
+  set_sampling_profile(c);
   static thread_local std::vector<ProbeHit> hits;
   if (m.subsurface.estimator == SubsurfaceEstimator::reference)
     sample_reference_hits(c, bs, hits);

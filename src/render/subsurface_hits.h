@@ -51,6 +51,11 @@ struct ProbeContext {
   /// The part [u1_lo, 1) of the first probe pair's x that the probes take (rescaled to
   /// [0, 1): first_probe_x); below it the path took the coat's branch (scatter_subsurface).
   float u1_lo = 0;
+  /// The probes' sampling profile: `profile`, or `truncated` when the set's surfaces are
+  /// all nearer xo than its Rmax (RgbProfile::truncated). Hits are weighed with its
+  /// densities and evaluated with `profile`.
+  const RgbProfile* sampling = nullptr;
+  RgbProfile truncated;
 };
 
 /// The first probe pair's x as the probes (or the reference estimator) use it: the part

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <numbers>
 #include <string>
@@ -30,7 +31,13 @@ std::vector<NamedLobe> all_lobes() {
           {"gaussian", Lobe::gaussian(0.04f)},
           {"burley", Lobe::burley(0.05f)},
           {"gaussian_f0.99", Lobe::gaussian(0.3f, 0.99f)},
-          {"burley_f0.9999", Lobe::burley(1.5f, 0.9999f)}};
+          {"burley_f0.9999", Lobe::burley(1.5f, 0.9999f)},
+          // Cut at a radius inside their Rmax (a probe's sampling profile on an object
+          // smaller than the profile, RgbProfile::truncated).
+          {"cubic_cut", Lobe::cubic(0.7f).truncated(0.4f)},
+          {"gaussian_cut", Lobe::gaussian(0.04f).truncated(0.15f)},
+          {"burley_cut", Lobe::burley(0.05f).truncated(0.2f)},
+          {"burley_cut_wide", Lobe::burley(0.3f).truncated(0.5f)}};
 }
 
 // The paper's formulas, written out again in double (the test's own closed forms).
@@ -74,12 +81,37 @@ TEST(Lobe, TruncationRadiiAreTheStatedFractions) {
   EXPECT_EQ(Lobe::cubic(0.3f).kept_fraction(), 1.0f);
 }
 
+TEST(Lobe, TruncatedKeepsTheShapeAndCutsItsSupport) {
+  for (const NamedLobe& nl : all_lobes()) {
+    const Lobe& l = nl.lobe;
+    // Not inside its own Rmax, or not a radius: the lobe itself.
+    for (float r : {l.rmax(), 2 * l.rmax(), 0.0f, -1.0f, std::numeric_limits<float>::infinity()}) {
+      Lobe t = l.truncated(r);
+      EXPECT_EQ(t.rmax(), l.rmax()) << nl.name << " r=" << r;
+      EXPECT_EQ(t.kept_fraction(), l.kept_fraction()) << nl.name << " r=" << r;
+    }
+    const float r = 0.5f * l.rmax();
+    Lobe t = l.truncated(r);
+    EXPECT_EQ(t.kind(), l.kind());
+    EXPECT_EQ(t.parameter(), l.parameter());
+    EXPECT_EQ(t.rmax(), r);
+    EXPECT_NEAR(t.kept_fraction(), l.cdf_untruncated(r), kFloatRounding) << nl.name;
+    // The same shape inside the cut, renormalized to it; nothing beyond.
+    for (float x : {0.01f * r, 0.3f * r, 0.9f * r})
+      EXPECT_NEAR(t.pdf_disk(x), l.pdf_disk(x) * l.kept_fraction() / t.kept_fraction(),
+                  4 * kFloatRounding * t.pdf_disk(x))
+          << nl.name << " x=" << x;
+    EXPECT_EQ(t.pdf_disk(1.01f * r), 0.0f) << nl.name;
+    EXPECT_LE(t.sample_radius(kOneMinusEpsilon), r) << nl.name;
+  }
+}
+
 TEST(Lobe, UntruncatedAndDiskProfilesIntegrateToOne) {
   for (const NamedLobe& nl : all_lobes()) {
     const Lobe& l = nl.lobe;
     // Untruncated over the plane: integrate far enough that the tail is below 1e-12.
     double far = l.kind() == LobeKind::cubic
-                     ? l.rmax()
+                     ? l.parameter()
                      : (l.kind() == LobeKind::gaussian ? 8 * std::sqrt(l.parameter()) : 90 * l.parameter());
     auto full = integrate([&](double r) { return double(l.eval_untruncated(float(r))) * 2 * kPiD * r; }, {0, far}, 256);
     EXPECT_NEAR(full.value, 1.0, 2 * full.error + kFloatRounding * full.abs_value + 1e-12) << nl.name;
@@ -94,7 +126,12 @@ TEST(Lobe, CdfIsTheIntegralOfThePdf) {
     for (double f : {0.001, 0.01, 0.1, 0.3, 0.5, 0.77, 0.95, 1.0}) {
       double r = f * l.rmax();
       auto q = integrate([&](double x) { return double(l.pdf_disk(float(x))) * 2 * kPiD * x; }, {0, r}, 128);
-      EXPECT_NEAR(l.cdf(r), q.value, 2 * q.error + 2 * kFloatRounding * q.abs_value + 1e-12) << nl.name << " r=" << r;
+      // Burley's density is held flat below r = 1e-7 d (profile.cpp), which the CDF's closed
+      // form is not: they differ by at most the mass below that radius, 1e-7 / 2 of the
+      // untruncated lobe's, over the kept fraction (a truncated lobe's can be small).
+      double clamp = l.kind() == LobeKind::burley ? 1e-7 / (2 * l.kept_fraction()) : 0.0;
+      EXPECT_NEAR(l.cdf(r), q.value, 2 * q.error + 2 * kFloatRounding * q.abs_value + clamp + 1e-12)
+          << nl.name << " r=" << r;
     }
   }
 }

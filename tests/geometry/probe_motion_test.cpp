@@ -3,6 +3,7 @@
 // the same subsurface set, is found by a probe where it is at the probe's time.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <vector>
 
 #include "geometry/accel.h"
@@ -97,6 +98,63 @@ TEST(ProbeMotion, MovingAndStillObjectsOfOneSetAreBothFoundAtTheProbeTime) {
     ASSERT_TRUE(h);
     EXPECT_EQ(h->mesh, other);
   }
+}
+
+bool inside(Vec3 p, Vec3 lo, Vec3 hi) {
+  return p.x >= lo.x && p.y >= lo.y && p.z >= lo.z && p.x <= hi.x && p.y <= hi.y && p.z <= hi.z;
+}
+
+TEST(ProbeMotion, SetBoundsHoldEveryPointOfTheSetAtEveryTime) {
+  // The subsurface probes sample only within the set's bounds (RgbProfile::truncated), so a
+  // point of the set outside them would be missed. A rigid instance far from its origin
+  // turning 170 degrees between its steps passes, halfway, far outside the boxes of its two
+  // ends; a deforming mesh moves between its steps.
+  Accel a;
+  uint32_t still = a.add(square(-1, 1, 0));
+  TriangleMesh deform = square(2, 3, 0);
+  std::vector<Vec3> moved = deform.positions;
+  for (Vec3& p : moved) p = p + Vec3{0.5f, 2, 1};
+  deform.motion_positions = {moved};
+  uint32_t def = a.add(deform);
+  Trs t0 = at({0, 0, 0}), t1 = at({0, 1, 0});
+  t1.rotate = quat_from_axis_angle({0, 0, 1}, 170);
+  t1.scale = {1.5f, 1.5f, 1.5f};
+  const TriangleMesh far = square(4, 5, 0);
+  uint32_t inst = a.add_instance(far, {t0, t1});
+  uint32_t other = a.add(square(-1, 1, 30));  // another set: not in set 0's bounds
+  for (uint32_t o : {still, def, inst}) a.set_probe_set(o, 0);
+  a.set_probe_set(other, 2);
+  a.commit();
+  Vec3 lo, hi;
+  ASSERT_TRUE(a.probe_set_bounds(0, lo, hi));
+  EXPECT_LT(hi.z, 30);
+  EXPECT_FALSE(a.probe_set_bounds(1, lo, hi));  // a set without objects
+  ASSERT_TRUE(a.probe_set_bounds(2, lo, hi));
+  EXPECT_EQ(lo.z, 30);
+  ASSERT_TRUE(a.probe_set_bounds(0, lo, hi));
+  // The ends' boxes of the instance, which its path leaves.
+  Vec3 end_lo(std::numeric_limits<float>::infinity()), end_hi(-std::numeric_limits<float>::infinity());
+  for (const Trs& t : {t0, t1})
+    for (Vec3 p : far.positions) {
+      end_lo = vmin(end_lo, t.transform().point(p));
+      end_hi = vmax(end_hi, t.transform().point(p));
+    }
+  bool left_the_ends = false;
+  for (int i = 0; i <= 100; ++i) {
+    const float time = float(i) / 100;
+    for (Vec3 p : a.mesh(still).positions) EXPECT_TRUE(inside(p, lo, hi));
+    for (size_t k = 0; k < 4; ++k) {
+      Vec3 p = deform.positions[k] * (1 - time) + moved[k] * time;
+      EXPECT_TRUE(inside(p, lo, hi)) << "deforming, time " << time;
+    }
+    const Transform xf = interpolate_steps({t0, t1}, time).transform();
+    for (Vec3 p : far.positions) {
+      Vec3 w = xf.point(p);
+      EXPECT_TRUE(inside(w, lo, hi)) << "instance, time " << time;
+      left_the_ends = left_the_ends || !inside(w, end_lo, end_hi);
+    }
+  }
+  EXPECT_TRUE(left_the_ends);  // the case the reach of the instance is for
 }
 
 }  // namespace

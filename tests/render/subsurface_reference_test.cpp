@@ -77,6 +77,12 @@ TEST_P(ReferenceAgreement, EveryProbeOptionAgreesWithTheReferenceStillAndMoving)
       // per channel: twice that (its tangent probes' tails in dark regions).
       bool noisy = o.hits == ProbeHits::one || o.axes == ProbeAxes::normal;
       int spp = noisy ? 4 * kProbeSpp : kProbeSpp;
+      // The normal axis alone has a variance that diverges (logarithmically, at a sphere's
+      // rim as seen along n): its standard error over the image depends on the few samples
+      // that land there. With the probes drawn only where the set can be (RgbProfile::
+      // truncated), more of them do on the 1-mfp sphere, and at 4x its error sat at the
+      // power bound (4 SE = 0.019 against 0.015 in red); twice that.
+      if (o.axes == ProbeAxes::normal) spp *= 2;
       if (o.channels == ProbeChannels::each) spp *= 2;
       // Uniform channel choice with p_n 3/4 (the seed's): on the moving fin its image error
       // sat at the 15 % power bound (4 SE = 0.0050 against 0.0049 in blue); twice the samples.

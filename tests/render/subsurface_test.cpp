@@ -432,5 +432,62 @@ TEST(SubsurfaceCoat, ItsHighlightConvergesAsACoatedDiffusesDoesWhicheverBranchTh
       << " (means " << mean_a.mean << ", " << mean_b.mean << ")";
 }
 
+/// A sphere of radius 0.5 of `m` filling the view, lit by a distant light from the side and a
+/// dim constant environment; `speck`: a tiny triangle of the same material (so of its set)
+/// 40 units away, out of view, which stretches the set's bounds.
+Image small_sphere(const MaterialDesc& m, bool speck, uint64_t seed) {
+  auto s = test::empty_scene(80, 80, 4, 14, {0, 0, 5});
+  s->settings.seed = seed;
+  s->settings.max_depth = 2;
+  int mat = test::add_material(*s, m);
+  test::add_mesh(*s, test::icosphere(0.5f, 4), mat);
+  if (speck) {
+    TriangleMesh t;
+    t.name = "speck";
+    t.positions = {{0, 0, -40}, {0.01f, 0, -40}, {0, 0.01f, -40}};
+    t.indices = {0, 1, 2};
+    test::add_mesh(*s, t, mat);
+  }
+  s->accel.commit();
+  LightDesc sun;
+  sun.type = LightType::Distant;
+  sun.direction = {1, 0.3f, 0.2f};
+  sun.intensity = 3;
+  test::add_light(*s, sun);
+  LightDesc env;
+  env.type = LightType::Environment;
+  env.intensity = 0.2f;
+  test::add_light(*s, env);
+  return render_frame(*s, {});
+}
+
+TEST(SubsurfaceProbes, AreDrawnOnlyWhereTheSetCanBe) {
+  // A Burley profile 40 times as wide as the sphere (Rmax about 20 d): probes drawn over the
+  // whole profile mostly land where no surface of the set is. Truncated at the farthest the
+  // set's bounds are from the shading point (RgbProfile::truncated), every probe is drawn
+  // where the set can be: the same mean, less variance. A speck of the same set far away
+  // stretches those bounds past Rmax, so that the same sphere is sampled over the whole
+  // profile (what the estimator did before).
+  MaterialDesc m = subsurface_material();
+  m.subsurface.set_single(LobeKind::burley, Rgb(1.0f, 0.5f, 0.25f));
+  test::MeanVar mean[2], var[2];
+  for (int speck = 0; speck < 2; ++speck) {
+    Image a = small_sphere(m, speck, 1), b = small_sphere(m, speck, 2);
+    for (int y = 0; y < a.height; ++y)
+      for (int x = 0; x < a.width; ++x) {
+        if (a.pixel(x, y)[3] < 1 || b.pixel(x, y)[3] < 1) continue;  // the sphere's pixels
+        double p = a.pixel(x, y)[0], q = b.pixel(x, y)[0];
+        mean[speck].add(0.5 * (p + q));
+        var[speck].add(0.5 * (p - q) * (p - q));
+      }
+  }
+  ASSERT_GT(mean[0].n, 2500);
+  EXPECT_NEAR(mean[0].mean, mean[1].mean, 4 * std::hypot(mean[0].std_error(), mean[1].std_error()));
+  EXPECT_LT(var[0].mean + 4 * std::hypot(var[0].std_error(), var[1].std_error()), var[1].mean)
+      << "per-sample variance in red, bounded set " << var[0].mean << ", stretched " << var[1].mean;
+  std::printf("[ truncated probes ] red variance of a 4-spp pixel: %.4g (set bounds) against %.4g (whole profile)\n",
+              var[0].mean, var[1].mean);
+}
+
 }  // namespace
 }  // namespace dermis
