@@ -184,7 +184,9 @@ Lobe Lobe::truncated(float r) const {
   // why the kept mass from the float radius: pdf_disk must integrate to 1 over the disk
   // actually stored (as the factories do).
   double kept = cdf_untruncated(double(r));
-  if (!(kept > 0)) return *this;  // nothing representable inside r: keep the lobe whole
+  // why a floor: pdf_disk divides by the kept mass in float; below 1e-6 of it (an object a
+  // millionth of its profile's scale) keep the lobe whole rather than risk an overflow.
+  if (!(kept > 1e-6)) return *this;
   return Lobe(kind_, param_, r, kept);
 }
 

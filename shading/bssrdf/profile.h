@@ -80,7 +80,8 @@ class Lobe {
   float sample_radius(float u) const;
   /// The same lobe cut at radius min(r, rmax()) and renormalized there: a sampling density
   /// for a shading point whose surfaces all lie within r (the probes' disks, see
-  /// RgbProfile::truncated). *this when r >= rmax() or r is not positive and finite.
+  /// RgbProfile::truncated). *this when r >= rmax(), when r is not positive and finite, or
+  /// when less than 1e-6 of the lobe's mass is inside r.
   Lobe truncated(float r) const;
 
  private:

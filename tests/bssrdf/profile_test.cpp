@@ -90,6 +90,9 @@ TEST(Lobe, TruncatedKeepsTheShapeAndCutsItsSupport) {
       EXPECT_EQ(t.rmax(), l.rmax()) << nl.name << " r=" << r;
       EXPECT_EQ(t.kept_fraction(), l.kept_fraction()) << nl.name << " r=" << r;
     }
+    // Almost none of the lobe inside the cut: kept whole (its density would overflow).
+    Lobe tiny = l.truncated(1e-12f * l.rmax());
+    EXPECT_EQ(tiny.rmax(), l.rmax()) << nl.name;
     const float r = 0.5f * l.rmax();
     Lobe t = l.truncated(r);
     EXPECT_EQ(t.kind(), l.kind());
