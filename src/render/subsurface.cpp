@@ -21,9 +21,12 @@ struct ExitLobe {
   const SubsurfaceBoundary& b;
   const std::optional<DielectricCoat>& coat;
   float norm;
+  /// The probability that the path continues from this hit (its BSDF strategy is taken
+  /// that often): the light strategy is weighed against it times the cosine density.
+  float p_continue = 1;
   float factor(float mu) const { return mu > 0 ? b.eval(mu) * (coat ? coat->transmittance(mu) * norm : 1.0f) : 0.0f; }
   Rgb eval(Vec3, Vec3 wi) const { return Rgb(factor(wi.z) * kInvPi); }
-  float pdf(Vec3, Vec3 wi) const { return cosine_hemisphere_pdf(wi.z); }
+  float pdf(Vec3, Vec3 wi) const { return p_continue * cosine_hemisphere_pdf(wi.z); }
 };
 
 /// The coat's specular reflection (DielectricCoat), as a lobe for next-event estimation.
@@ -293,6 +296,24 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   // that product's interaction converged as plain Monte Carlo (measured on bench/cycles'
   // head: object RMSE at 256 spp -6 %, the same with the continuation below).
   Vec2 u_light0 = bs.joint(BounceDim::probe, 1, 0);
+  // Which hit the path continues from is chosen in proportion to these (below). With every
+  // hit shaded, a hit's light sample is taken at every sample but its BSDF strategy (the
+  // continuation's emission) only when it is the one continued: both strategies are weighed
+  // with that probability in the BSDF strategy's density (Veach's one-sample model for it,
+  // as the coat's branch once was). Weighed as if each hit continued, the light at an exit
+  // came in good part from the one continued hit's direction, divided by its probability.
+  const bool continue_any = each || m.subsurface.options.hits == ProbeHits::all;
+  const bool one_sample_mis = m.subsurface.options.hits == ProbeHits::all;
+  double lum_sum = 0;
+  if (continue_any)
+    for (size_t i = 0; i < hits.size(); ++i) {
+      lum[i] = std::max(each ? hits[i].continuation.max_component() : hits[i].weight.max_component(), 0.0f);
+      if (lum[i] > 0 && std::isfinite(lum[i])) lum_sum += lum[i];
+    }
+  auto p_continue = [&](size_t i) {
+    if (!one_sample_mis || !(lum_sum > 0) || !(lum[i] > 0) || !std::isfinite(lum[i])) return 1.0f;
+    return float(double(lum[i]) / lum_sum);
+  };
   // why kept: the hit the path continues from is one of these; its bumped frame (a bump
   // lookup) is not computed twice.
   static thread_local std::vector<Frame> frames;
@@ -310,7 +331,8 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     float u_light_pick = exit_light_pick(bs, k);
     if (h.weight.is_black()) continue;
     std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());
-    ExitLobe exit{h.material->subsurface.boundary, exit_coat, h.material->coat_exit_normalization(exit_coat)};
+    ExitLobe exit{h.material->subsurface.boundary, exit_coat, h.material->coat_exit_normalization(exit_coat),
+                  p_continue(sh.i)};
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
     Rgb d = sample_direct(s, h.sp, frames.back(), exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
     out.direct += d * h.weight * (sh.scale * entry);
@@ -320,9 +342,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   size_t j = shaded.empty() ? 0 : shaded.front().i;
   float pj = 1;
   float cont_scale = 1;
-  if (each || m.subsurface.options.hits == ProbeHits::all) {
-    for (size_t i = 0; i < hits.size(); ++i)
-      lum[i] = std::max(each ? hits[i].continuation.max_component() : hits[i].weight.max_component(), 0.0f);
+  if (continue_any) {
     auto choice = choose_hit(lum, u_branch.y);
     if (!choice) return out;
     j = size_t(choice->index);
@@ -352,7 +372,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   std::optional<DielectricCoat> exit_coat = hj.material->subsurface_coat(hj.sp.texture());
   ExitLobe exit{hj.material->subsurface.boundary, exit_coat, hj.material->coat_exit_normalization(exit_coat)};
   out.weight = hj.continuation * (cont_scale * entry * exit.factor(wi.z) / pj);
-  out.pdf = cosine_hemisphere_pdf(wi.z);
+  out.pdf = p_continue(j) * cosine_hemisphere_pdf(wi.z);
   return out;
 }
 
