@@ -53,6 +53,7 @@
 #include "src/render/hit_point.h"
 #include "src/render/integrator.h"
 #include "src/render/renderer.h"
+#include "src/render/subsurface.h"
 #include "src/scene/shot.h"
 
 using namespace dermis;
@@ -100,9 +101,10 @@ struct Moments {
 /// The exit lobe of scatter_subsurface without a coat: B(cos theta_i) / pi, cosine-sampled.
 struct ExitLobe {
   const SubsurfaceBoundary& b;
+  float p_continue = 1;  // the hit's probability of being continued (one-sample MIS, as there)
   float factor(float mu) const { return mu > 0 ? b.eval(mu) : 0.0f; }
   Rgb eval(Vec3, Vec3 wi) const { return Rgb(factor(wi.z) * kInvPi); }
-  float pdf(Vec3, Vec3 wi) const { return cosine_hemisphere_pdf(wi.z); }
+  float pdf(Vec3, Vec3 wi) const { return p_continue * cosine_hemisphere_pdf(wi.z); }
 };
 
 struct ProbeHit {
@@ -121,6 +123,7 @@ struct CameraHit {
   Frame probe_frame;  // the probe disks' frame (smooth normal)
   Vec3 wo_local;
   RgbProfile profile;
+  RgbProfile sampling;  // the probes' (profile truncated at the set's reach, as the integrator)
   Rgb albedo;
   float cone = 0;
   float entry = 1;
@@ -144,7 +147,7 @@ void trace_probe(const RenderScene& s, const CameraHit& x, const ProbeSegment& s
     ShadingPoint sp = make_probe_point(s, h, r, x.sp.side, x.cone);
     const Material& mi = s.material(sp.object);
     if (!mi.is_subsurface()) continue;
-    float w = probe_hit_weight(x.sp.p, x.probe_frame, x.profile, seg, sp.p, sp.ng, x.options);
+    float w = probe_hit_weight(x.sp.p, x.probe_frame, x.sampling, seg, sp.p, sp.ng, x.options);
     if (!(w > 0)) continue;
     Rgb a = x.m->blended_albedo(x.albedo, mi.albedo_at(sp.texture())) * x.profile.shape(length(x.sp.p - sp.p)) * w;
     if (a.is_black() || !a.is_finite()) continue;
@@ -226,6 +229,8 @@ bool shading_point(const RenderScene& s, int px, int py, Ray& cam, CameraHit& x)
   TextureContext ctx = x.sp.texture();
   x.albedo = x.m->albedo_at(ctx);
   x.profile = x.m->profile_at(ctx, x.albedo);
+  const float reach = probe_reach(s, *x.m, x.sp.p);
+  x.sampling = reach < x.profile.rmax() ? x.profile.truncated(reach) : x.profile;
   x.options = x.m->subsurface.options;
   if (x.options.adaptive_normal_probability)
     x.options.normal_probability =
@@ -298,7 +303,11 @@ HitStats exit_samples(const Scenes& sc, const CameraHit& x, const ProbeHit& h, d
   const int M = std::max(o.inner, 2), S = std::max(1, std::min(o.light_strata, M));
   const float entry = x.entry;
   const Frame& fi = h.frame;
-  ExitLobe lobe{h.material->subsurface.boundary};
+  // With every hit shaded, the light strategy is weighed against the continuation's density
+  // times the hit's probability of being continued (scatter_subsurface); `one` continues
+  // from its one shaded hit.
+  const float p_continue = x.options.hits == ProbeHits::all ? float(p) : 1.0f;
+  ExitLobe lobe{h.material->subsurface.boundary, p_continue};
   HitStats hs;
   // Direct light through sample_direct, the light-pick number stratified in S strata so that
   // the light choice's share can be split off (between-strata variance).
@@ -332,7 +341,7 @@ HitStats exit_samples(const Scenes& sc, const CameraHit& x, const ProbeHit& h, d
       float q = rr ? std::max(0.05f, 1 - (h.a * float(entry * B / p)).max_component()) : 0.0f;
       if (!(rr && rng.uniform() < q)) {
         Sampler sm(hash_values(key, uint32_t(k), uint32_t(i)), px, py, uint32_t(j));
-        I = continuation(sc, h.sp.p_offset, ngi, fi.n, wi, cosine_hemisphere_pdf(wl.z), x.sp.time, sm) *
+        I = continuation(sc, h.sp.p_offset, ngi, fi.n, wi, p_continue * cosine_hemisphere_pdf(wl.z), x.sp.time, sm) *
             (B / (1 - q));
       }
     }
@@ -365,14 +374,14 @@ Outer outer_sample(const Scenes& sc, const CameraHit& x, const Options& o, uint6
   if (opt.axes == ProbeAxes::split) {
     for (int a = 0; a < 3; ++a) {
       float u1 = rng.uniform(), u2 = rng.uniform();
-      auto seg = sample_probe_along(x.sp.p, x.probe_frame, x.profile, a, u1, u2, opt);
+      auto seg = sample_probe_along(x.sp.p, x.probe_frame, x.sampling, a, u1, u2, opt);
       if (!seg) continue;
       if (a == 2 || !first) first = seg;
       trace_probe(s, x, *seg, hits);
     }
   } else {
     float u1 = rng.uniform(), u2 = rng.uniform();
-    first = sample_probe(x.sp.p, x.probe_frame, x.profile, u1, u2, opt);
+    first = sample_probe(x.sp.p, x.probe_frame, x.sampling, u1, u2, opt);
     if (first) trace_probe(s, x, *first, hits);
   }
   if (first) {

@@ -1,6 +1,7 @@
 #include "src/render/subsurface.h"
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "src/core/sampling.h"
@@ -112,11 +113,7 @@ Rgb coat_emission(const RenderScene& s, const DielectricCoat& coat, const Shadin
 /// where the set can be.
 void set_sampling_profile(ProbeContext& c) {
   c.sampling = &c.profile;
-  Vec3 lo, hi;
-  if (!c.s.accel.probe_set_bounds(c.m.subsurface.set, lo, hi)) return;
-  Vec3 far = vmax(c.xo.p - lo, hi - c.xo.p);
-  // why the margin: hit points are interpolated from the triangles' corners in float.
-  float reach = length(far) * (1 + 1e-3f) + 1e-6f * (length(lo) + length(hi));
+  const float reach = probe_reach(c.s, c.m, c.xo.p);
   if (!(reach < c.profile.rmax())) return;
   c.truncated = c.profile.truncated(reach);
   c.sampling = &c.truncated;
@@ -215,6 +212,14 @@ void add_entry(const ProbeContext& c, const ShadingPoint& sp, const Material& mi
   }
   if (!weight.is_finite() || !continuation.is_finite() || (weight.is_black() && continuation.is_black())) return;
   out.push_back({sp, &mi, weight, continuation, stream});
+}
+
+float probe_reach(const RenderScene& s, const Material& m, Vec3 xo) {
+  Vec3 lo, hi;
+  if (!s.accel.probe_set_bounds(m.subsurface.set, lo, hi)) return std::numeric_limits<float>::infinity();
+  Vec3 far = vmax(xo - lo, hi - xo);
+  // why the margin: hit points are interpolated from the triangles' corners in float.
+  return length(far) * (1 + 1e-3f) + 1e-6f * (length(lo) + length(hi));
 }
 
 Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, Rgb albedo,

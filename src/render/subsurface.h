@@ -45,6 +45,12 @@ struct Scatter {
   Rgb surface_direct;
 };
 
+/// The farthest any surface of m's subsurface set can be from xo at any time: the distance
+/// to the farthest corner of the set's bounds (Accel::probe_set_bounds), with a margin for
+/// float rounding; infinity for a set without bounds. The probes draw their radii within it
+/// (RgbProfile::truncated, when it is less than the profile's Rmax).
+float probe_reach(const RenderScene& s, const Material& m, Vec3 xo);
+
 /// Scatter at a subsurface material's shading point xo, whose albedo is `albedo`
 /// (m.albedo_at(xo.texture()), looked up once by the caller). `frame` is the (bumped) shading
 /// frame at xo and `wo_local` the outgoing direction in it; `cone_width` is the pixel
