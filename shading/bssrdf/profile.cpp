@@ -294,14 +294,25 @@ RgbProfile ProfileSpec::build(Rgb albedo, float scale) const {
   RgbProfile p;
   p.albedo = albedo;
   for (int c = 0; c < 3; ++c) {
-    LobeList ch;
-    for (const LobeSpec& s : lobes)
-      if (s.weight[c] > 0) ch.push_back({make_lobe(s.kind, s.radius[c] * scale, albedo[c], fit), s.weight[c]});
     // why: a channel with no lobe (or no albedo) stays empty and inactive; its eval is 0.
-    if (!ch.empty() && albedo[c] > 0)
-      p.channels[c] = ChannelProfile::normalized(ch);
-    else
+    if (!(albedo[c] > 0)) {
       p.albedo[c] = 0;
+      continue;
+    }
+    // In place, as ChannelProfile::normalized does it (built per textured shading point: no
+    // list to copy).
+    LobeList& ch = p.channels[c].lobes;
+    double sum = 0;
+    for (const LobeSpec& s : lobes)
+      if (s.weight[c] > 0 && std::isfinite(s.weight[c])) {
+        ch.push_back({make_lobe(s.kind, s.radius[c] * scale, albedo[c], fit), s.weight[c]});
+        sum += s.weight[c];
+      }
+    if (ch.empty()) {
+      p.albedo[c] = 0;
+      continue;
+    }
+    for (WeightedLobe& l : ch) l.weight = float(double(l.weight) / sum);
   }
   return p;
 }

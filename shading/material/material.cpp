@@ -78,12 +78,17 @@ RgbProfile Material::profile_at(const TextureContext& ctx, Rgb a) const {
   float s = subsurface.scale.eval(ctx);
   // why: a painted scale of 0 (or a negative texel) would make a degenerate profile.
   s = std::isfinite(s) && s > 1e-6f ? s : 1e-6f;
-  return with_channel_weights(subsurface.profile.build(shape_albedo(a, subsurface.albedo_blur), s));
+  RgbProfile p = subsurface.profile.build(shape_albedo(a, subsurface.albedo_blur), s);
+  if (spread_weights()) p.channel_weight = spread_channel_weights(p);
+  return p;
+}
+
+bool Material::spread_weights() const {
+  return subsurface.options.channel_weights == ChannelWeights::spread && subsurface.options.channels == ProbeChannels::mis;
 }
 
 RgbProfile Material::with_channel_weights(RgbProfile profile) const {
-  if (subsurface.options.channel_weights == ChannelWeights::spread && subsurface.options.channels == ProbeChannels::mis)
-    profile.channel_weight = spread_channel_weights(profile);
+  if (spread_weights()) profile.channel_weight = spread_channel_weights(profile);
   return profile;
 }
 

@@ -95,6 +95,8 @@ struct Material {
   float profile_r75_of(const RgbProfile& profile) const;
   /// `profile` with the channel weights of subsurface.options (ChannelWeights).
   RgbProfile with_channel_weights(RgbProfile profile) const;
+  /// Whether subsurface.options asks for the spread channel weights (spread_channel_weights).
+  bool spread_weights() const;
   /// The albedo the subsurface estimator applies between xo (albedo a_o) and a probe hit
   /// (a_i): a_o^(1 - b) a_i^b per channel.
   Rgb blended_albedo(Rgb a_o, Rgb a_i) const;
