@@ -22,6 +22,9 @@ float blend(float a, float b, float t) {
   if (t <= 0) return a;
   if (t >= 1) return b;
   if (!(a > 0) || !(b > 0)) return 0;
+  // why: the default blur; two square roots cost a fraction of two powers (per probe hit
+  // and channel).
+  if (t == 0.5f) return std::sqrt(a) * std::sqrt(b);
   return std::pow(a, 1 - t) * std::pow(b, t);
 }
 

@@ -188,9 +188,16 @@ int64_t peak_cache_memory(const std::string& report) {
   return int64_t(v * unit);
 }
 
+uint64_t next_system_id() {
+  static std::atomic<uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+
 }  // namespace
 
 struct TextureSystem::Impl : std::enable_shared_from_this<TextureSystem::Impl> {
+  /// Which system this is, for the per-thread Perthread cache (an address can be reused).
+  const uint64_t id = next_system_id();
   TextureSystemOptions options;
   OIIO::TextureSystem* ts = nullptr;
   OCIO::ConstConfigRcPtr config;
@@ -289,13 +296,26 @@ class OiioTexture final : public Texture {
                            : magnified(ctx, sizes_[tile])     ? magnified_
                                                               : minified_;
     OIIO::TextureSystem* ts = sys_->ts;
-    OIIO::TextureSystem::Perthread* pt = ts->get_perthread_info();
+    OIIO::TextureSystem::Perthread* pt = perthread(*sys_);
     if (!ts->texture(h, pt, opt, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt)) {
       for (int i = 0; i < n; ++i) out[i] = 0;
       if (dds) *dds = 0;
       if (ddt) *ddt = 0;
       sys_->record_error(ts->geterror());
     }
+  }
+
+  /// The calling thread's Perthread of `sys`, remembered per thread: get_perthread_info
+  /// finds it through a thread-specific pointer (boost's), 0.7 % of a textured render
+  /// when asked at every lookup. Keyed by the system's id, never by its address.
+  static OIIO::TextureSystem::Perthread* perthread(const TextureSystem::Impl& sys) {
+    struct Cached {
+      uint64_t id = 0;
+      OIIO::TextureSystem::Perthread* pt = nullptr;
+    };
+    static thread_local Cached c;
+    if (c.id != sys.id) c = {sys.id, sys.ts->get_perthread_info()};
+    return c.pt;
   }
 
   /// True when the footprint's larger axis is narrower than a quarter of a texel of the
