@@ -192,15 +192,17 @@ Lobe Lobe::truncated(float r) const {
 
 ChannelProfile ChannelProfile::normalized(const LobeList& lobes) {
   ChannelProfile c;
-  double sum = 0;
   for (const WeightedLobe& l : lobes)
-    if (l.weight > 0 && std::isfinite(l.weight)) {
-      c.lobes.push_back(l);
-      sum += l.weight;
-    }
-  DERMIS_CHECK(sum > 0);
-  for (WeightedLobe& l : c.lobes) l.weight = float(double(l.weight) / sum);
+    if (l.weight > 0 && std::isfinite(l.weight)) c.lobes.push_back(l);
+  c.normalize_weights();
   return c;
+}
+
+void ChannelProfile::normalize_weights() {
+  double sum = 0;
+  for (const WeightedLobe& l : lobes) sum += l.weight;
+  DERMIS_CHECK(sum > 0);
+  for (WeightedLobe& l : lobes) l.weight = float(double(l.weight) / sum);
 }
 
 float ChannelProfile::eval(float r) const {
@@ -299,20 +301,17 @@ RgbProfile ProfileSpec::build(Rgb albedo, float scale) const {
       p.albedo[c] = 0;
       continue;
     }
-    // In place, as ChannelProfile::normalized does it (built per textured shading point: no
-    // list to copy).
-    LobeList& ch = p.channels[c].lobes;
-    double sum = 0;
+    // In place, the weights ChannelProfile::normalized keeps (built per textured shading
+    // point: no list to copy).
+    ChannelProfile& ch = p.channels[c];
     for (const LobeSpec& s : lobes)
-      if (s.weight[c] > 0 && std::isfinite(s.weight[c])) {
-        ch.push_back({make_lobe(s.kind, s.radius[c] * scale, albedo[c], fit), s.weight[c]});
-        sum += s.weight[c];
-      }
-    if (ch.empty()) {
+      if (s.weight[c] > 0 && std::isfinite(s.weight[c]))
+        ch.lobes.push_back({make_lobe(s.kind, s.radius[c] * scale, albedo[c], fit), s.weight[c]});
+    if (ch.lobes.empty()) {
       p.albedo[c] = 0;
       continue;
     }
-    for (WeightedLobe& l : ch) l.weight = float(double(l.weight) / sum);
+    ch.normalize_weights();
   }
   return p;
 }

@@ -112,6 +112,8 @@ struct ChannelProfile {
   /// Drops non-positive weights and divides by the sum. Requires at least one positive
   /// weight (DERMIS_CHECK: the factories below guarantee it).
   static ChannelProfile normalized(const LobeList& lobes);
+  /// Divides the weights, all positive and finite, by their sum (at least one lobe).
+  void normalize_weights();
   /// Normalized mixture shape at radius r (1/length^2).
   float eval(float r) const;
   /// Largest lobe radius (length); 0 for an empty channel.

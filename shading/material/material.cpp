@@ -36,8 +36,9 @@ void Material::finalize() {
   if (kind == MaterialKind::subsurface && subsurface.coat && subsurface.coat_roughness.is_constant())
     constant_exit_norm_ = coat_exit_normalization(subsurface_coat({}));
   if (kind == MaterialKind::subsurface && albedo.is_constant() && subsurface.scale.is_constant()) {
-    constant_profile_ = with_channel_weights(subsurface.profile.build(
-        shape_albedo(clamp_albedo(albedo.value), subsurface.albedo_blur), subsurface.scale.value));
+    constant_profile_ =
+        subsurface.profile.build(shape_albedo(clamp_albedo(albedo.value), subsurface.albedo_blur), subsurface.scale.value);
+    set_channel_weights(*constant_profile_);
     constant_r75_ = profile_r75(*constant_profile_);
   }
 }
@@ -82,17 +83,13 @@ RgbProfile Material::profile_at(const TextureContext& ctx, Rgb a) const {
   // why: a painted scale of 0 (or a negative texel) would make a degenerate profile.
   s = std::isfinite(s) && s > 1e-6f ? s : 1e-6f;
   RgbProfile p = subsurface.profile.build(shape_albedo(a, subsurface.albedo_blur), s);
-  if (spread_weights()) p.channel_weight = spread_channel_weights(p);
+  set_channel_weights(p);
   return p;
 }
 
-bool Material::spread_weights() const {
-  return subsurface.options.channel_weights == ChannelWeights::spread && subsurface.options.channels == ProbeChannels::mis;
-}
-
-RgbProfile Material::with_channel_weights(RgbProfile profile) const {
-  if (spread_weights()) profile.channel_weight = spread_channel_weights(profile);
-  return profile;
+void Material::set_channel_weights(RgbProfile& profile) const {
+  if (subsurface.options.channel_weights == ChannelWeights::spread && subsurface.options.channels == ProbeChannels::mis)
+    profile.channel_weight = spread_channel_weights(profile);
 }
 
 std::optional<DielectricCoat> Material::subsurface_coat(const TextureContext& ctx) const {

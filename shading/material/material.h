@@ -93,10 +93,8 @@ struct Material {
   RgbProfile profile_at(const TextureContext& ctx, Rgb albedo) const;
   /// profile_r75 of `profile`, the profile_at of a point: cached with the constant profile.
   float profile_r75_of(const RgbProfile& profile) const;
-  /// `profile` with the channel weights of subsurface.options (ChannelWeights).
-  RgbProfile with_channel_weights(RgbProfile profile) const;
-  /// Whether subsurface.options asks for the spread channel weights (spread_channel_weights).
-  bool spread_weights() const;
+  /// Sets `profile`'s channel weights from subsurface.options (ChannelWeights).
+  void set_channel_weights(RgbProfile& profile) const;
   /// The albedo the subsurface estimator applies between xo (albedo a_o) and a probe hit
   /// (a_i): a_o^(1 - b) a_i^b per channel.
   Rgb blended_albedo(Rgb a_o, Rgb a_i) const;
