@@ -179,18 +179,16 @@ Rgb continuation(const Scenes& sc, Vec3 p, Vec3 ng, Vec3 n_light, Vec3 wi, float
       Le = l;
     }
   }
-  // why the light sampler's pmf: with a uniform 1/N here (the model's first version) the
-  // weights of the two strategies no longer summed to one wherever the sampler prefers a
-  // light; on examples/04's large backlight the model's mean came out 15 % high.
-  auto pick = [&](int l) { return s.light_sampler ? s.light_sampler->pmf(p, n_light, l) : 0.0f; };
-  if (light >= 0)
-    return Le * strategy_weight(s.strategy, false, pdf, pick(light) * s.lights[size_t(light)].pdf(p, wi, t));
+  // The integrator's weight (the light sampler's pmf: with a uniform 1/N here, the model's
+  // first version, the weights of the two strategies no longer summed to one wherever the
+  // sampler prefers a light; on examples/04's large backlight the model's mean came out 15 %
+  // high).
+  if (light >= 0) return Le * bsdf_strategy_weight(s, p, n_light, pdf, light, wi, t);
   if (!hit) {
     Rgb L;
     for (int li : s.infinite_lights) {
       Rgb e = s.lights[size_t(li)].Le_infinite(wi);
-      if (!e.is_black())
-        L += e * strategy_weight(s.strategy, false, pdf, pick(li) * s.lights[size_t(li)].pdf(p, wi, kInf));
+      if (!e.is_black()) L += e * bsdf_strategy_weight(s, p, n_light, pdf, li, wi, kInf);
     }
     return L;
   }
