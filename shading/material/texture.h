@@ -18,9 +18,9 @@ namespace dermis {
 ///   filtering; smart-bicubic interpolation where texels are large on screen (magnified),
 ///   bilinear elsewhere.
 /// - `coarse`: values blurred again before they reach a pixel (a probe hit's entry albedo,
-///   which the profile blurs; the shading of later bounces): bilinear interpolation within
-///   one MIP level chosen by the footprint (no anisotropy, no blend of two levels). The same
-///   footprint, a cheaper kernel.
+///   which the profile blurs; the shading of later bounces): one bilinear probe within one
+///   MIP level, the finest whose texels are at least as wide as the footprint's larger axis
+///   (no anisotropy, no blend of two levels). The same footprint, a cheaper kernel.
 enum class TextureFilter : uint8_t { fine, coarse };
 
 /// Where a texture is looked up: the UV coordinate (OBJ convention: v up) and the UV

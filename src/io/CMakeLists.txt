@@ -1,7 +1,7 @@
 # src/io: image files (OpenImageIO) and colour management (OpenColorIO). Both libraries
 # stay PRIVATE: their headers (and OIIO's bundled fmt) never reach other modules.
 add_library(dermis_io STATIC atomic_file.cpp color.cpp contact_sheet.cpp exr_output.cpp frame_check.cpp image_input.cpp
-            oiio_write.cpp texture_cache.cpp texture_system.cpp)
+            oiio_write.cpp texture_cache.cpp texture_system.cpp texture_tiles.cpp)
 # color.h takes the shot's ColorDesc (src/scene/shot.h).
 target_link_libraries(dermis_io
   PUBLIC dermis_core dermis_scene

@@ -14,9 +14,11 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <thread>
 
 #include "src/core/error.h"
 #include "src/io/texture_cache.h"
+#include "src/io/texture_tiles.h"
 
 namespace OCIO = OCIO_NAMESPACE;
 namespace fs = std::filesystem;
@@ -145,6 +147,19 @@ OIIO::TextureOpt::Wrap oiio_wrap(TextureWrap w, bool udim) {
   return OIIO::TextureOpt::WrapPeriodic;
 }
 
+texture_tiles::Wrap tiles_wrap(TextureWrap w, bool udim) {
+  switch (oiio_wrap(w, udim)) {
+    case OIIO::TextureOpt::WrapBlack:
+      return texture_tiles::Wrap::black;
+    case OIIO::TextureOpt::WrapClamp:
+      return texture_tiles::Wrap::clamp;
+    case OIIO::TextureOpt::WrapMirror:
+      return texture_tiles::Wrap::mirror;
+    default:
+      return texture_tiles::Wrap::periodic;
+  }
+}
+
 /// The files of a texture path: itself, or each existing tile of a UDIM pattern with its
 /// tile number (1001 + u + 10 v), in tile order.
 std::vector<std::pair<int, std::string>> texture_files(const std::string& path) {
@@ -200,6 +215,7 @@ struct TextureSystem::Impl : std::enable_shared_from_this<TextureSystem::Impl> {
   const uint64_t id = next_system_id();
   TextureSystemOptions options;
   OIIO::TextureSystem* ts = nullptr;
+  OIIO::ImageCache* ic = nullptr;  ///< ts's own cache, read directly by the coarse lookups
   OCIO::ConstConfigRcPtr config;
   std::string working;  ///< canonical name of the working space
   LookupCounter lookups;
@@ -209,9 +225,21 @@ struct TextureSystem::Impl : std::enable_shared_from_this<TextureSystem::Impl> {
   std::map<std::string, std::shared_ptr<const Texture>> opened;
   std::map<std::string, std::string> resolved;  ///< (file, conversion) -> file the TS reads
   TextureStats counts;
+  uint32_t next_file_id = 0;  ///< ids of the files described for the coarse lookups
+  /// Each thread's pinned tiles (texture_tiles::Memo), released before the cache goes.
+  std::map<std::thread::id, std::unique_ptr<texture_tiles::Memo>> memos;
 
   ~Impl() {
+    memos.clear();
     if (ts) OIIO::TextureSystem::destroy(ts);
+  }
+
+  /// The calling thread's memo, made on first use (under the mutex).
+  texture_tiles::Memo* memo_of_this_thread() {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto& m = memos[std::this_thread::get_id()];
+    if (!m) m = std::make_unique<texture_tiles::Memo>(ic);
+    return m.get();
   }
 
   void record_error(const std::string& msg) {
@@ -243,8 +271,14 @@ namespace {
 class OiioTexture final : public Texture {
  public:
   OiioTexture(std::shared_ptr<TextureSystem::Impl> sys, std::vector<OIIO::TextureSystem::TextureHandle*> tiles,
-              std::vector<std::array<float, 2>> sizes, bool udim, TextureWrap wrap)
-      : sys_(std::move(sys)), tiles_(std::move(tiles)), sizes_(std::move(sizes)), udim_(udim) {
+              std::vector<std::array<float, 2>> sizes, std::vector<texture_tiles::File> files, bool udim,
+              TextureWrap wrap)
+      : sys_(std::move(sys)),
+        tiles_(std::move(tiles)),
+        sizes_(std::move(sizes)),
+        files_(std::move(files)),
+        udim_(udim),
+        wrap_(tiles_wrap(wrap, udim)) {
     magnified_.swrap = magnified_.twrap = oiio_wrap(wrap, udim);
     minified_ = magnified_;
     minified_.interpmode = OIIO::TextureOpt::InterpBilinear;
@@ -292,12 +326,20 @@ class OiioTexture final : public Texture {
     }
     OIIO::TextureSystem::TextureHandle* h = tiles_[tile];
     if (!h) return;
+    const PerThread& pt = perthread(*sys_);
+    const texture_tiles::File& file = files_[tile];
+    if (ctx.filter == TextureFilter::coarse && file.handle) {
+      std::string err;
+      if (!texture_tiles::bilinear(file, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
+                                   -ctx.duvdy.y, n, out, dds, ddt, err))
+        sys_->record_error(err);
+      return;
+    }
     OIIO::TextureOpt opt = ctx.filter == TextureFilter::coarse ? coarse_
                            : magnified(ctx, sizes_[tile])     ? magnified_
                                                               : minified_;
     OIIO::TextureSystem* ts = sys_->ts;
-    OIIO::TextureSystem::Perthread* pt = perthread(*sys_);
-    if (!ts->texture(h, pt, opt, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt)) {
+    if (!ts->texture(h, pt.ts, opt, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt)) {
       for (int i = 0; i < n; ++i) out[i] = 0;
       if (dds) *dds = 0;
       if (ddt) *ddt = 0;
@@ -305,17 +347,19 @@ class OiioTexture final : public Texture {
     }
   }
 
-  /// The calling thread's Perthread of `sys`, remembered per thread: get_perthread_info
-  /// finds it through a thread-specific pointer (boost's), 0.7 % of a textured render
-  /// when asked at every lookup. Keyed by the system's id, never by its address.
-  static OIIO::TextureSystem::Perthread* perthread(const TextureSystem::Impl& sys) {
-    struct Cached {
-      uint64_t id = 0;
-      OIIO::TextureSystem::Perthread* pt = nullptr;
-    };
-    static thread_local Cached c;
-    if (c.id != sys.id) c = {sys.id, sys.ts->get_perthread_info()};
-    return c.pt;
+  struct PerThread {
+    uint64_t id = 0;
+    OIIO::TextureSystem::Perthread* ts = nullptr;
+    texture_tiles::Memo* memo = nullptr;
+  };
+  /// The calling thread's Perthread and tile memo of `sys`, remembered per thread:
+  /// get_perthread_info finds the former through a thread-specific pointer (boost's), 0.7 %
+  /// of a textured render when asked at every lookup. Keyed by the system's id, never by
+  /// its address (an id is never reused, so a stale entry is never read).
+  static const PerThread& perthread(TextureSystem::Impl& sys) {
+    static thread_local PerThread c;
+    if (c.id != sys.id) c = {sys.id, sys.ts->get_perthread_info(), sys.memo_of_this_thread()};
+    return c;
   }
 
   /// True when the footprint's larger axis is narrower than a quarter of a texel of the
@@ -332,13 +376,15 @@ class OiioTexture final : public Texture {
   std::shared_ptr<TextureSystem::Impl> sys_;
   std::vector<OIIO::TextureSystem::TextureHandle*> tiles_;  ///< [0] or the UDIM table (10 per row)
   std::vector<std::array<float, 2>> sizes_;                 ///< each tile's finest level, texels
+  std::vector<texture_tiles::File> files_;  ///< each tile as the coarse lookups read it (no handle: through ts)
   bool udim_;
+  texture_tiles::Wrap wrap_;
   int rows_;
   // why three: OIIO's default smart-bicubic filter costs about twice a bilinear one, and its
   // curvature shows only where texels are larger than the footprint.
   OIIO::TextureOpt magnified_;  ///< fine, magnified: OIIO's defaults (smart bicubic, anisotropic MIP)
   OIIO::TextureOpt minified_;   ///< fine, minified: bilinear, anisotropic MIP
-  OIIO::TextureOpt coarse_;     ///< TextureFilter::coarse: bilinear within one MIP level
+  OIIO::TextureOpt coarse_;     ///< TextureFilter::coarse of a file texture_tiles cannot read: bilinear, one MIP level
 };
 
 }  // namespace
@@ -464,8 +510,10 @@ std::shared_ptr<const Texture> TextureSystem::Impl::open(const TextureDesc& d) {
     throw Error(options.shot_file, d.location + "/texture", "no tile of the UDIM texture \"" + d.path + "\" exists");
   std::vector<OIIO::TextureSystem::TextureHandle*> handles;
   std::vector<std::array<float, 2>> sizes;
+  std::vector<texture_tiles::File> described;
   if (udim) handles.assign(size_t(10 * ((files.back().first - 1001) / 10 + 1)), nullptr);
   sizes.assign(std::max<size_t>(handles.size(), 1), {1, 1});
+  described.resize(sizes.size());
   for (const auto& [tile, file] : files) {
     const std::string used = resolve(d, file);
     OIIO::TextureSystem::TextureHandle* h = ts->get_texture_handle(OIIO::ustring(used));
@@ -479,8 +527,16 @@ std::shared_ptr<const Texture> TextureSystem::Impl::open(const TextureDesc& d) {
     else
       handles.push_back(h);
     sizes[at] = {float(std::max(spec.width, 1)), float(std::max(spec.height, 1))};
+    uint32_t id;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      id = next_file_id++;
+    }
+    // A layout texture_tiles cannot read keeps OIIO's filter (the handle stays null).
+    texture_tiles::describe(*ic, used, id, described[at]);
   }
-  auto tex = std::make_shared<OiioTexture>(shared_from_this(), std::move(handles), std::move(sizes), udim, d.wrap);
+  auto tex = std::make_shared<OiioTexture>(shared_from_this(), std::move(handles), std::move(sizes),
+                                           std::move(described), udim, d.wrap);
   std::lock_guard<std::mutex> lock(mutex);
   opened.emplace(key, tex);
   return tex;
@@ -500,6 +556,7 @@ TextureSystem::TextureSystem(TextureSystemOptions options) : impl_(std::make_sha
   m.working = w->getName();
   // A private system: its tile cache bound is this render's alone.
   m.ts = OIIO::TextureSystem::create(false);
+  m.ic = m.ts->imagecache();
   m.ts->attribute("max_memory_MB", float(std::max(m.options.cache_mb, 1)));
   m.ts->attribute("gray_to_rgb", 1);
   // why: every file it opens is tiled and MIP-mapped (plain images are converted first);

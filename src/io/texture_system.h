@@ -21,8 +21,8 @@
 /// tile. Lookups use the shading point's UV footprint (OBJ uv with v up; OIIO's t = 1 - v)
 /// for MIP selection, and OIIO's per-thread data. TextureFilter::fine is OIIO's anisotropic
 /// MIP filter, smart-bicubic where the footprint is narrower than a quarter texel of the
-/// tile's finest level and bilinear elsewhere; TextureFilter::coarse is bilinear within one MIP
-/// level (MipModeOneLevel).
+/// tile's finest level and bilinear elsewhere; TextureFilter::coarse is one bilinear probe
+/// within one MIP level, read from the system's own tile cache (src/io/texture_tiles.h).
 
 #include <cstdint>
 #include <functional>

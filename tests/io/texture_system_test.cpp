@@ -121,39 +121,36 @@ TEST(TextureSystem, LookupsEqualOiioCalledDirectly) {
       {{0.5f, 0.5f}, {0.15f, 0.1f}, {-0.05f, 0.12f}},  // wide, anisotropic, skewed: dt's sign matters
       {{1.37f, -0.4f}, {0.01f, 0}, {0, 0.01f}},        // outside [0, 1]: wrapped
   };
-  // The documented filters (shading/material/texture.h, docs/scene-format.md): fine lookups
-  // are OIIO's defaults where the footprint is narrower than a quarter texel (64 x 48 here:
-  // only the point lookup), else bilinear with the default anisotropic MIP filter; coarse
-  // lookups are bilinear within one MIP level.
+  // The documented fine filter (shading/material/texture.h, docs/scene-format.md): OIIO's
+  // defaults where the footprint is narrower than a quarter texel (64 x 48 here: only the
+  // point lookup), else bilinear with the default anisotropic MIP filter. (Coarse lookups:
+  // CoarseLookupsAreOneBilinearProbeOfOneLevel.)
   auto expected_opt = [](TextureWrap w, const TextureContext& c) {
     OIIO::TextureOpt opt;
     opt.swrap = opt.twrap = oiio_wrap(w);
     const float texels = std::max(std::max(std::abs(c.duvdx.x), std::abs(c.duvdy.x)) * 64,
                                   std::max(std::abs(c.duvdx.y), std::abs(c.duvdy.y)) * 48);
-    if (c.filter == TextureFilter::coarse || texels >= 0.25f) opt.interpmode = OIIO::TextureOpt::InterpBilinear;
-    if (c.filter == TextureFilter::coarse) opt.mipmode = OIIO::TextureOpt::MipModeOneLevel;
+    if (texels >= 0.25f) opt.interpmode = OIIO::TextureOpt::InterpBilinear;
     return opt;
   };
   int magnified = 0, bilinear = 0;
   for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black, TextureWrap::Mirror}) {
     auto tex = sys.open(image(tx, "", w));
-    for (TextureFilter f : {TextureFilter::fine, TextureFilter::coarse})
-      for (TextureContext c : contexts) {
-        c.filter = f;
+    for (TextureContext c : contexts) {
         OIIO::TextureOpt opt = expected_opt(w, c);
         (opt.interpmode == OIIO::TextureOpt::InterpSmartBicubic ? magnified : bilinear) += 1;
         float want[3];
         ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, c.uv.x, 1 - c.uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x,
                                  -c.duvdy.y, 3, want));
         Rgb got = tex->rgb(c);
-        EXPECT_EQ(got.r, want[0]) << int(w) << " filter " << int(f) << " at " << c.uv.x << "," << c.uv.y;
+        EXPECT_EQ(got.r, want[0]) << int(w) << " at " << c.uv.x << "," << c.uv.y;
         EXPECT_EQ(got.g, want[1]);
         EXPECT_EQ(got.b, want[2]);
         EXPECT_EQ(tex->scalar(c), want[0]);
-      }
+    }
   }
-  EXPECT_EQ(magnified, 4);  // the point lookup, fine, for each wrap
-  EXPECT_EQ(bilinear, 28);
+  EXPECT_EQ(magnified, 4);  // the point lookup, for each wrap
+  EXPECT_EQ(bilinear, 12);
   // The filters differ: the skewed footprint's anisotropic filter against one MIP level.
   {
     auto tex = sys.open(image(tx));
@@ -168,6 +165,117 @@ TEST(TextureSystem, LookupsEqualOiioCalledDirectly) {
   TextureStats s = sys.stats();
   EXPECT_EQ(s.direct, 1);  // a .tx in the working space is used as it is
   EXPECT_EQ(s.converted, 0);
+}
+
+/// Bilinear at texel centres of one level's texels (`px`: w x h x 3, row 0 at the top) with
+/// OIIO's wrap of integer texel coordinates, written from the definitions.
+float bilinear_reference(const std::vector<float>& px, int w, int h, TextureWrap wrap, float s, float t, int ch) {
+  auto wrapped = [&](int c, int n, bool& inside) {
+    inside = true;
+    switch (wrap) {
+      case TextureWrap::Black:
+        inside = c >= 0 && c < n;
+        return c;
+      case TextureWrap::Clamp:
+        return std::clamp(c, 0, n - 1);
+      case TextureWrap::Mirror: {
+        int m = ((c % (2 * n)) + 2 * n) % (2 * n);
+        return m < n ? m : 2 * n - 1 - m;
+      }
+      default:
+        return ((c % n) + n) % n;
+    }
+  };
+  const float x = s * w - 0.5f, y = t * h - 0.5f;
+  const int ix = int(std::floor(x)), iy = int(std::floor(y));
+  const float fx = x - float(ix), fy = y - float(iy);
+  float v = 0;
+  for (int k = 0; k < 4; ++k) {
+    bool in_x, in_y;
+    const int X = wrapped(ix + (k & 1), w, in_x), Y = wrapped(iy + (k >> 1), h, in_y);
+    if (!in_x || !in_y) continue;
+    const float weight = ((k & 1) ? fx : 1 - fx) * ((k >> 1) ? fy : 1 - fy);
+    v += weight * px[(size_t(Y) * w + X) * 3 + ch];
+  }
+  return v;
+}
+
+TEST(TextureSystem, CoarseLookupsAreOneBilinearProbeOfOneLevel) {
+  TempDir dir;
+  const std::string tx = dir / "pattern.tx";
+  write_tx(tx, 64, 48, 3, pattern(64, 48));
+  TextureSystem sys(options(dir));
+  // Every MIP level's texels, as the file holds them.
+  std::vector<std::vector<float>> levels;
+  std::vector<std::array<int, 2>> sizes;
+  {
+    auto in = OIIO::ImageInput::open(tx);
+    ASSERT_TRUE(in);
+    for (int l = 0; in->seek_subimage(0, l); ++l) {
+      const OIIO::ImageSpec& sp = in->spec();
+      sizes.push_back({sp.width, sp.height});
+      levels.emplace_back(size_t(sp.width) * sp.height * 3);
+      ASSERT_TRUE(in->read_image(0, l, 0, 3, OIIO::TypeDesc::FLOAT, levels.back().data()));
+    }
+  }
+  ASSERT_EQ(sizes.size(), 7u);  // 64x48 down to 1x1
+  // The documented level: the finest whose texels are at least as wide as the footprint's
+  // larger axis (in texels of the finest level).
+  auto level_of = [&](const TextureContext& c) {
+    const float a = std::hypot(c.duvdx.x * 64, c.duvdx.y * 48), b = std::hypot(c.duvdy.x * 64, c.duvdy.y * 48);
+    const float width = std::max(a, b);
+    size_t l = 0;
+    while (l + 1 < sizes.size() &&
+           width * std::max(float(sizes[l][0]) / 64, float(sizes[l][1]) / 48) > 1.0f)
+      ++l;
+    return l;
+  };
+  OIIO::TextureSystem* ref = OIIO::TextureSystem::create(false);
+  const std::vector<Vec2> points = {{0.3f, 0.6f}, {0.71f, 0.2f}, {0.5f, 0.5f}, {0.02f, 0.97f}, {1.37f, -0.4f}};
+  int round = 0, levels_seen = 0;
+  std::vector<bool> seen(sizes.size(), false);
+  for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black, TextureWrap::Mirror}) {
+    auto tex = sys.open(image(tx, "", w));
+    for (Vec2 uv : points) {
+      // Round footprints of 0 to 20 texels (not wider than the whole texture, where OIIO
+      // departs from its coarsest level): OIIO's own MipModeOneLevel bilinear picks the
+      // same level and the same texels.
+      for (float k : {0.0f, 0.5f, 1.3f, 2.5f, 5.0f, 11.0f, 20.0f}) {
+        TextureContext c{uv, {k / 64, 0}, {0, k / 48}, TextureFilter::coarse};
+        OIIO::TextureOpt opt;
+        opt.swrap = opt.twrap = oiio_wrap(w);
+        opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+        opt.mipmode = OIIO::TextureOpt::MipModeOneLevel;
+        float want[3];
+        ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, uv.x, 1 - uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x,
+                                 -c.duvdy.y, 3, want));
+        const Rgb got = tex->rgb(c);
+        EXPECT_NEAR(got.r, want[0], 1e-6f) << int(w) << " " << uv.x << "," << uv.y << " k " << k;
+        EXPECT_NEAR(got.g, want[1], 1e-6f);
+        EXPECT_NEAR(got.b, want[2], 1e-6f);
+        ++round;
+      }
+      // Any footprint (stretched, skewed): the reference bilinear at the documented level.
+      for (auto [dx, dy] : std::vector<std::pair<Vec2, Vec2>>{{{0.02f, 0}, {0, 0.01f}},
+                                                               {{0.15f, 0.1f}, {-0.05f, 0.12f}},
+                                                               {{0.004f, 0.001f}, {0.001f, -0.06f}},
+                                                               {{0.6f, 0}, {0, 0.01f}}}) {
+        TextureContext c{uv, dx, dy, TextureFilter::coarse};
+        const size_t l = level_of(c);
+        seen[l] = true;
+        const Rgb got = tex->rgb(c);
+        for (int ch = 0; ch < 3; ++ch)
+          EXPECT_NEAR(got[ch], bilinear_reference(levels[l], sizes[l][0], sizes[l][1], w, uv.x, 1 - uv.y, ch), 1e-6f)
+              << int(w) << " " << uv.x << "," << uv.y << " level " << l << " channel " << ch;
+        EXPECT_EQ(tex->scalar(c), got.r);
+      }
+    }
+  }
+  for (bool b : seen) levels_seen += b ? 1 : 0;
+  EXPECT_GE(levels_seen, 4);
+  EXPECT_EQ(round, 4 * 5 * 7);
+  OIIO::TextureSystem::destroy(ref);
+  EXPECT_EQ(sys.stats().lookup_errors, 0u);
 }
 
 TEST(TextureSystem, VRunsUpTheImage) {
@@ -201,9 +309,11 @@ TEST(TextureSystem, BumpGradientComesFromOneFilteredLookup) {
   auto tex = sys.open(image(dir / "ramp.exr", "Raw", TextureWrap::Clamp));
   const uint64_t before = sys.lookups();
   int points = 0;
+  // Both filters: OIIO's fine one, and the coarse probe read from the tiles directly.
+  for (TextureFilter f : {TextureFilter::fine, TextureFilter::coarse})
   for (float u : {0.2f, 0.45f, 0.7f})
     for (float v : {0.25f, 0.5f, 0.8f}) {
-      TextureContext c{{u, v}, {1.0f / n, 0}, {0, 1.0f / n}};
+      TextureContext c{{u, v}, {1.0f / n, 0}, {0, 1.0f / n}, f};
       Vec2 g, fd;
       const float h = tex->scalar_gradient(c, {1.0f / n, 1.0f / n}, g);
       EXPECT_NEAR(h, 0.5f * u + 0.25f * v * v, 2e-3f) << u << " " << v;

@@ -1,0 +1,226 @@
+#include "src/io/texture_tiles.h"
+
+#include <OpenImageIO/half.h>
+#include <OpenImageIO/ustring.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace dermis::texture_tiles {
+
+namespace {
+
+bool format_of(OIIO::TypeDesc t, Format& f) {
+  if (t == OIIO::TypeDesc::UINT8) f = Format::u8;
+  else if (t == OIIO::TypeDesc::UINT16) f = Format::u16;
+  else if (t == OIIO::TypeDesc::HALF) f = Format::f16;
+  else if (t == OIIO::TypeDesc::FLOAT) f = Format::f32;
+  else return false;
+  return true;
+}
+
+inline float texel(const void* p, Format f, size_t i) {
+  switch (f) {
+    case Format::u8:
+      return float(static_cast<const uint8_t*>(p)[i]) * (1.0f / 255.0f);
+    case Format::u16:
+      return float(static_cast<const uint16_t*>(p)[i]) * (1.0f / 65535.0f);
+    case Format::f16:
+      return float(static_cast<const half*>(p)[i]);
+    case Format::f32:
+      return static_cast<const float*>(p)[i];
+  }
+  return 0;
+}
+
+/// Texel coordinate `c` of a row `w` texels wide, wrapped; false where the wrap is black.
+inline bool wrap(Wrap m, int& c, int w) {
+  switch (m) {
+    case Wrap::black:
+      return c >= 0 && c < w;
+    case Wrap::clamp:
+      c = std::clamp(c, 0, w - 1);
+      return true;
+    case Wrap::periodic:
+      c %= w;
+      if (c < 0) c += w;
+      return true;
+    case Wrap::mirror: {
+      const int period = 2 * w;
+      c %= period;
+      if (c < 0) c += period;
+      if (c >= w) c = period - 1 - c;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out) {
+  OIIO::ImageCache::ImageHandle* h = ic.get_image_handle(OIIO::ustring(path));
+  if (!h || !ic.good(h)) return false;
+  File f;
+  f.handle = h;
+  f.id = id;
+  for (int l = 0;; ++l) {
+    const OIIO::ImageSpec* sp = ic.imagespec(h, nullptr, 0, l);
+    if (!sp) break;
+    if (sp->tile_width <= 0 || sp->tile_height <= 0 || sp->tile_depth > 1 || sp->depth > 1 || sp->x != 0 ||
+        sp->y != 0 || sp->width <= 0 || sp->height <= 0 || sp->nchannels < 1 || sp->nchannels > 4)
+      return false;
+    Format fmt;
+    if (!format_of(sp->format, fmt) || (l > 0 && (fmt != f.format || sp->nchannels != f.channels))) return false;
+    f.format = fmt;
+    f.channels = sp->nchannels;
+    Level L;
+    L.width = sp->width;
+    L.height = sp->height;
+    L.tile_width = sp->tile_width;
+    L.tile_height = sp->tile_height;
+    f.levels.push_back(L);
+  }
+  // why: the key packs the level in 5 bits and each tile index in 19.
+  if (f.levels.empty() || f.levels.size() > 31 || id >= (1u << 20)) return false;
+  for (Level& L : f.levels) {
+    L.scale = std::max(float(L.width) / float(f.levels[0].width), float(L.height) / float(f.levels[0].height));
+    if ((L.width + L.tile_width - 1) / L.tile_width >= (1 << 19) ||
+        (L.height + L.tile_height - 1) / L.tile_height >= (1 << 19))
+      return false;
+  }
+  // The cache keeps a tile in the file's type and with every channel (max_tile_channels is
+  // above 4); checked once on a real tile rather than assumed.
+  OIIO::ImageCache::Tile* t = ic.get_tile(h, nullptr, 0, 0, 0, 0, 0);
+  if (!t) return false;
+  OIIO::TypeDesc type;
+  const bool same = ic.tile_pixels(t, type) && ic.tile_roi(t).nchannels() == f.channels &&
+                    ic.tile_roi(t).width() == f.levels[0].tile_width && type == ic.tile_format(t);
+  Format fmt;
+  const bool ok = same && format_of(type, fmt) && fmt == f.format;
+  ic.release_tile(t);
+  if (!ok) return false;
+  out = std::move(f);
+  return true;
+}
+
+Memo::Memo(OIIO::ImageCache* ic) : ic_(ic), pt_(ic->get_perthread_info()) {}
+
+Memo::~Memo() {
+  for (Slot& s : slots_)
+    if (s.tile) ic_->release_tile(s.tile);
+}
+
+const void* Memo::tile(const File& f, int level, int x, int y, int& x0, int& y0, std::string& error) {
+  const Level& L = f.levels[size_t(level)];
+  const int tx = x / L.tile_width, ty = y / L.tile_height;
+  const uint64_t key = (uint64_t(f.id) << 43) | (uint64_t(level) << 38) | (uint64_t(tx) << 19) | uint64_t(ty);
+  Slot& s = slots_[(key * 0x9E3779B97F4A7C15ull) >> 60];
+  if (s.key != key) {
+    if (s.tile) ic_->release_tile(s.tile);
+    s = Slot{};
+    OIIO::ImageCache::Tile* t = ic_->get_tile(f.handle, pt_, 0, level, tx * L.tile_width, ty * L.tile_height, 0);
+    if (!t) {
+      error = ic_->geterror();
+      if (error.empty()) error = "cannot read a tile of a texture";
+      return nullptr;
+    }
+    OIIO::TypeDesc type;
+    s.texels = ic_->tile_pixels(t, type);
+    s.tile = t;
+    s.key = key;
+    s.x0 = tx * L.tile_width;
+    s.y0 = ty * L.tile_height;
+  }
+  x0 = s.x0;
+  y0 = s.y0;
+  return s.texels;
+}
+
+namespace {
+
+/// The bilinear blend of four texels' first `nc` channels (texel k at p[k] + at[k], absent
+/// where p[k] is null) and the first channel's derivatives in x and y.
+template <Format F>
+void blend(const void* const p[4], const size_t at[4], int nc, float fx, float fy, float* v, float& dx, float& dy) {
+  float t[4][4] = {};
+  for (int k = 0; k < 4; ++k)
+    if (p[k])
+      for (int c = 0; c < nc; ++c) t[k][c] = texel(p[k], F, at[k] + size_t(c));
+  const float wx0 = 1 - fx, wy0 = 1 - fy;
+  for (int c = 0; c < nc; ++c) v[c] = wy0 * (wx0 * t[0][c] + fx * t[1][c]) + fy * (wx0 * t[2][c] + fx * t[3][c]);
+  dx = wy0 * (t[1][0] - t[0][0]) + fy * (t[3][0] - t[2][0]);
+  dy = wx0 * (t[2][0] - t[0][0]) + fx * (t[3][0] - t[1][0]);
+}
+
+}  // namespace
+
+bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
+              float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error) {
+  const Level& L0 = f.levels[0];
+  const float w0 = float(L0.width), h0 = float(L0.height);
+  const float ax = dsdx * w0, ay = dtdx * h0, bx = dsdy * w0, by = dtdy * h0;
+  const float w = std::sqrt(std::max(ax * ax + ay * ay, bx * bx + by * by));
+  int level = 0;
+  const int last = int(f.levels.size()) - 1;
+  while (level < last && !(w * f.levels[size_t(level)].scale <= 1.0f)) ++level;
+  const Level& L = f.levels[size_t(level)];
+  const float x = s * float(L.width) - 0.5f, y = t * float(L.height) - 0.5f;
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const float fx = x - fx0, fy = y - fy0;
+  // why: far outside [0, 1] (or NaN) the integer texel would overflow; such a point is
+  // black or the wrap of an edge texel anyway.
+  const int ix = int(std::clamp(fx0, -1e8f, 1e8f)), iy = int(std::clamp(fy0, -1e8f, 1e8f));
+  const void* p[4] = {nullptr, nullptr, nullptr, nullptr};
+  size_t at[4] = {0, 0, 0, 0};
+  const size_t nch = size_t(f.channels);
+  auto fail = [&] {
+    for (int c = 0; c < n; ++c) out[c] = 0;
+    if (dds) *dds = 0;
+    if (ddt) *ddt = 0;
+    return false;
+  };
+  if (ix >= 0 && iy >= 0 && ix + 1 < L.width && iy + 1 < L.height && (ix % L.tile_width) + 1 < L.tile_width &&
+      (iy % L.tile_height) + 1 < L.tile_height) {
+    // The common case: all four texels inside the level and in one tile (no wrap).
+    int x0 = 0, y0 = 0;
+    const void* q = memo.tile(f, level, ix, iy, x0, y0, error);
+    if (!q) return fail();
+    const size_t row = size_t(L.tile_width) * nch;
+    at[0] = (size_t(iy - y0) * size_t(L.tile_width) + size_t(ix - x0)) * nch;
+    at[1] = at[0] + nch, at[2] = at[0] + row, at[3] = at[2] + nch;
+    p[0] = p[1] = p[2] = p[3] = q;
+  } else {
+    for (int k = 0; k < 4; ++k) {
+      int X = ix + (k & 1), Y = iy + (k >> 1);
+      if (!wrap(swrap, X, L.width) || !wrap(twrap, Y, L.height)) continue;
+      int x0 = 0, y0 = 0;
+      p[k] = memo.tile(f, level, X, Y, x0, y0, error);
+      if (!p[k]) return fail();
+      at[k] = (size_t(Y - y0) * size_t(L.tile_width) + size_t(X - x0)) * nch;
+    }
+  }
+  const int nc = std::min(n, f.channels);
+  float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
+  switch (f.format) {
+    case Format::u8:
+      blend<Format::u8>(p, at, nc, fx, fy, v, dx, dy);
+      break;
+    case Format::u16:
+      blend<Format::u16>(p, at, nc, fx, fy, v, dx, dy);
+      break;
+    case Format::f16:
+      blend<Format::f16>(p, at, nc, fx, fy, v, dx, dy);
+      break;
+    case Format::f32:
+      blend<Format::f32>(p, at, nc, fx, fy, v, dx, dy);
+      break;
+  }
+  // A grey file is replicated (gray_to_rgb); channels a file lacks are 0.
+  for (int c = 0; c < n; ++c) out[c] = f.channels == 1 ? v[0] : (c < nc ? v[c] : 0.0f);
+  if (dds) *dds = float(L.width) * dx;
+  if (ddt) *ddt = float(L.height) * dy;
+  return true;
+}
+
+}  // namespace dermis::texture_tiles
