@@ -328,16 +328,17 @@ class OiioTexture final : public Texture {
     if (!h) return;
     const PerThread& pt = perthread(*sys_);
     const texture_tiles::File& file = files_[tile];
-    if (ctx.filter == TextureFilter::coarse && file.handle) {
+    const bool coarse = ctx.filter == TextureFilter::coarse, large = !coarse && magnified(ctx, sizes_[tile]);
+    if (file.handle && !large) {
       std::string err;
-      if (!texture_tiles::bilinear(file, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
-                                   -ctx.duvdy.y, n, out, dds, ddt, err))
-        sys_->record_error(err);
+      const bool ok = coarse ? texture_tiles::bilinear(file, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y,
+                                                       ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt, err)
+                             : texture_tiles::filtered(file, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y,
+                                                       ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt, err);
+      if (!ok) sys_->record_error(err);
       return;
     }
-    OIIO::TextureOpt opt = ctx.filter == TextureFilter::coarse ? coarse_
-                           : magnified(ctx, sizes_[tile])     ? magnified_
-                                                              : minified_;
+    OIIO::TextureOpt opt = coarse ? coarse_ : large ? magnified_ : minified_;
     OIIO::TextureSystem* ts = sys_->ts;
     if (!ts->texture(h, pt.ts, opt, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt)) {
       for (int i = 0; i < n; ++i) out[i] = 0;
@@ -380,11 +381,11 @@ class OiioTexture final : public Texture {
   bool udim_;
   texture_tiles::Wrap wrap_;
   int rows_;
-  // why three: OIIO's default smart-bicubic filter costs about twice a bilinear one, and its
-  // curvature shows only where texels are larger than the footprint.
+  // why: OIIO's smart-bicubic filter is kept where texels are larger than the footprint
+  // (its curvature shows there); the other two serve only a file texture_tiles cannot read.
   OIIO::TextureOpt magnified_;  ///< fine, magnified: OIIO's defaults (smart bicubic, anisotropic MIP)
   OIIO::TextureOpt minified_;   ///< fine, minified: bilinear, anisotropic MIP
-  OIIO::TextureOpt coarse_;     ///< TextureFilter::coarse of a file texture_tiles cannot read: bilinear, one MIP level
+  OIIO::TextureOpt coarse_;     ///< TextureFilter::coarse: bilinear, one MIP level
 };
 
 }  // namespace

@@ -74,11 +74,21 @@ bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& 
     if (!format_of(sp->format, fmt) || (l > 0 && (fmt != f.format || sp->nchannels != f.channels))) return false;
     f.format = fmt;
     f.channels = sp->nchannels;
+    // why powers of two: a texel's tile and its place in it are shifts and masks (make_texture
+    // writes 64 x 64 tiles); four integer divisions per probe were a visible cost.
+    auto log2_of = [](int n) {
+      int k = 0;
+      while ((1 << k) < n) ++k;
+      return (1 << k) == n ? k : -1;
+    };
     Level L;
     L.width = sp->width;
     L.height = sp->height;
     L.tile_width = sp->tile_width;
     L.tile_height = sp->tile_height;
+    L.tile_shift_x = log2_of(sp->tile_width);
+    L.tile_shift_y = log2_of(sp->tile_height);
+    if (L.tile_shift_x < 0 || L.tile_shift_y < 0) return false;
     f.levels.push_back(L);
   }
   // why: the key packs the level in 5 bits and each tile index in 19.
@@ -113,9 +123,9 @@ Memo::~Memo() {
 
 const void* Memo::tile(const File& f, int level, int x, int y, int& x0, int& y0, std::string& error) {
   const Level& L = f.levels[size_t(level)];
-  const int tx = x / L.tile_width, ty = y / L.tile_height;
+  const int tx = x >> L.tile_shift_x, ty = y >> L.tile_shift_y;
   const uint64_t key = (uint64_t(f.id) << 43) | (uint64_t(level) << 38) | (uint64_t(tx) << 19) | uint64_t(ty);
-  Slot& s = slots_[(key * 0x9E3779B97F4A7C15ull) >> 60];
+  Slot& s = slots_[(key * 0x9E3779B97F4A7C15ull) >> 59];
   if (s.key != key) {
     if (s.tile) ic_->release_tile(s.tile);
     s = Slot{};
@@ -155,15 +165,12 @@ void blend(const void* const p[4], const size_t at[4], int nc, float fx, float f
 
 }  // namespace
 
-bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
-              float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error) {
-  const Level& L0 = f.levels[0];
-  const float w0 = float(L0.width), h0 = float(L0.height);
-  const float ax = dsdx * w0, ay = dtdx * h0, bx = dsdy * w0, by = dtdy * h0;
-  const float w = std::sqrt(std::max(ax * ax + ay * ay, bx * bx + by * by));
-  int level = 0;
-  const int last = int(f.levels.size()) - 1;
-  while (level < last && !(w * f.levels[size_t(level)].scale <= 1.0f)) ++level;
+namespace {
+
+/// One bilinear probe of `level` at (s, t): the first `nc` channels into `v` and the first
+/// channel's derivatives in s and t. False (and `error` set) when a tile cannot be read.
+bool probe(const File& f, Memo& memo, Wrap swrap, Wrap twrap, int level, float s, float t, int nc, float* v,
+           float& dvds, float& dvdt, std::string& error) {
   const Level& L = f.levels[size_t(level)];
   const float x = s * float(L.width) - 0.5f, y = t * float(L.height) - 0.5f;
   const float fx0 = std::floor(x), fy0 = std::floor(y);
@@ -174,18 +181,12 @@ bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float 
   const void* p[4] = {nullptr, nullptr, nullptr, nullptr};
   size_t at[4] = {0, 0, 0, 0};
   const size_t nch = size_t(f.channels);
-  auto fail = [&] {
-    for (int c = 0; c < n; ++c) out[c] = 0;
-    if (dds) *dds = 0;
-    if (ddt) *ddt = 0;
-    return false;
-  };
-  if (ix >= 0 && iy >= 0 && ix + 1 < L.width && iy + 1 < L.height && (ix % L.tile_width) + 1 < L.tile_width &&
-      (iy % L.tile_height) + 1 < L.tile_height) {
+  if (ix >= 0 && iy >= 0 && ix + 1 < L.width && iy + 1 < L.height && (ix & (L.tile_width - 1)) + 1 < L.tile_width &&
+      (iy & (L.tile_height - 1)) + 1 < L.tile_height) {
     // The common case: all four texels inside the level and in one tile (no wrap).
     int x0 = 0, y0 = 0;
     const void* q = memo.tile(f, level, ix, iy, x0, y0, error);
-    if (!q) return fail();
+    if (!q) return false;
     const size_t row = size_t(L.tile_width) * nch;
     at[0] = (size_t(iy - y0) * size_t(L.tile_width) + size_t(ix - x0)) * nch;
     at[1] = at[0] + nch, at[2] = at[0] + row, at[3] = at[2] + nch;
@@ -196,12 +197,11 @@ bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float 
       if (!wrap(swrap, X, L.width) || !wrap(twrap, Y, L.height)) continue;
       int x0 = 0, y0 = 0;
       p[k] = memo.tile(f, level, X, Y, x0, y0, error);
-      if (!p[k]) return fail();
+      if (!p[k]) return false;
       at[k] = (size_t(Y - y0) * size_t(L.tile_width) + size_t(X - x0)) * nch;
     }
   }
-  const int nc = std::min(n, f.channels);
-  float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
+  float dx = 0, dy = 0;
   switch (f.format) {
     case Format::u8:
       blend<Format::u8>(p, at, nc, fx, fy, v, dx, dy);
@@ -216,10 +216,85 @@ bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float 
       blend<Format::f32>(p, at, nc, fx, fy, v, dx, dy);
       break;
   }
-  // A grey file is replicated (gray_to_rgb); channels a file lacks are 0.
+  dvds = float(L.width) * dx;
+  dvdt = float(L.height) * dy;
+  return true;
+}
+
+/// The `n` channels asked for from the file's `nc` (a grey file replicated, as
+/// gray_to_rgb does; channels a file lacks are 0), and the derivatives if asked.
+void finish(const File& f, int n, const float* v, float dvds, float dvdt, float* out, float* dds, float* ddt) {
+  const int nc = std::min(n, f.channels);
   for (int c = 0; c < n; ++c) out[c] = f.channels == 1 ? v[0] : (c < nc ? v[c] : 0.0f);
-  if (dds) *dds = float(L.width) * dx;
-  if (ddt) *ddt = float(L.height) * dy;
+  if (dds) *dds = dvds;
+  if (ddt) *ddt = dvdt;
+}
+
+bool failed(int n, float* out, float* dds, float* ddt) {
+  for (int c = 0; c < n; ++c) out[c] = 0;
+  if (dds) *dds = 0;
+  if (ddt) *ddt = 0;
+  return false;
+}
+
+}  // namespace
+
+bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
+              float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error) {
+  const Level& L0 = f.levels[0];
+  const float w0 = float(L0.width), h0 = float(L0.height);
+  const float ax = dsdx * w0, ay = dtdx * h0, bx = dsdy * w0, by = dtdy * h0;
+  const float w = std::sqrt(std::max(ax * ax + ay * ay, bx * bx + by * by));
+  int level = 0;
+  const int last = int(f.levels.size()) - 1;
+  while (level < last && !(w * f.levels[size_t(level)].scale <= 1.0f)) ++level;
+  float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
+  if (!probe(f, memo, swrap, twrap, level, s, t, std::min(n, f.channels), v, dvds, dvdt, error))
+    return failed(n, out, dds, ddt);
+  finish(f, n, v, dvds, dvdt, out, dds, ddt);
+  return true;
+}
+
+bool filtered(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
+              float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error) {
+  const Level& L0 = f.levels[0];
+  const float w0 = float(L0.width), h0 = float(L0.height);
+  const float ax = dsdx * w0, ay = dtdx * h0, bx = dsdy * w0, by = dtdy * h0;
+  const float la2 = ax * ax + ay * ay, lb2 = bx * bx + by * by;
+  // The major axis (in s, t and in texels of the finest level) and the footprint's width
+  // across it (the parallelogram's area over the major axis' length).
+  const bool a_major = la2 >= lb2;
+  const float ms = a_major ? dsdx : dsdy, mt = a_major ? dtdx : dtdy;
+  const float major = std::sqrt(a_major ? la2 : lb2);
+  float minor = major > 0 ? std::abs(ax * by - ay * bx) / major : 0.0f;
+  minor = std::max(minor, major / kMaxAnisotropy);
+  // Levels: lod 0 while the width is under a texel, else log2 of it, blended between the
+  // two levels around it.
+  const int last = int(f.levels.size()) - 1;
+  const float lod = minor > 1 ? std::log2(minor) : 0.0f;
+  int l0 = std::min(int(lod), last);
+  const float blend1 = l0 < last ? lod - float(l0) : 0.0f;
+  const int l1 = std::min(l0 + 1, last);
+  // Probes along the major axis, a texel of the finer level (or the width) apart.
+  const int probes = std::clamp(int(std::ceil(major / std::max(minor, 1.0f))), 1, int(kMaxAnisotropy));
+  const int nc = std::min(n, f.channels);
+  float sum[4] = {0, 0, 0, 0}, sds = 0, sdt = 0;
+  for (int i = 0; i < probes; ++i) {
+    const float k = (float(i) + 0.5f) / float(probes) - 0.5f;
+    const float ps = s + k * ms, pt = t + k * mt;
+    for (int j = 0; j < (blend1 > 0 ? 2 : 1); ++j) {
+      const float w = j == 0 ? 1.0f - blend1 : blend1;
+      float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
+      if (!probe(f, memo, swrap, twrap, j == 0 ? l0 : l1, ps, pt, nc, v, dvds, dvdt, error))
+        return failed(n, out, dds, ddt);
+      for (int c = 0; c < nc; ++c) sum[c] += w * v[c];
+      sds += w * dvds;
+      sdt += w * dvdt;
+    }
+  }
+  const float inv = 1.0f / float(probes);
+  for (float& x : sum) x *= inv;
+  finish(f, n, sum, sds * inv, sdt * inv, out, dds, ddt);
   return true;
 }
 

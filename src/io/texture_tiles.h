@@ -1,18 +1,20 @@
 #pragma once
-/// Coarse texture lookups read straight from OpenImageIO's tile cache (private to
-/// src/io: included by texture_system.cpp only).
+/// Texture filters evaluated on texels read straight from OpenImageIO's tile cache
+/// (private to src/io: included by texture_system.cpp only).
 ///
-/// A TextureFilter::coarse lookup (a probe hit's entry albedo and bumped normal, the
-/// shading of later bounces) is one bilinear probe within one MIP level. Through
-/// TextureSystem::texture each such lookup paid for the general filter's set-up (about
-/// 0.15 µs alone, more inside a render); here it is a few texel reads from tiles that
-/// the calling thread keeps pinned in the same ImageCache, so the cache's memory bound,
-/// its statistics and its file handling are OpenImageIO's as before.
+/// Through TextureSystem::texture every lookup paid for the general filter's set-up (about
+/// 0.15 µs alone, more inside a render, at two lookups per camera sample); here a lookup is
+/// a few texel reads from tiles that the calling thread keeps pinned in the same
+/// ImageCache, so the cache's memory bound, its statistics and its file handling stay
+/// OpenImageIO's.
 ///
-/// The kernel, documented in shading/material/texture.h: the level is the finest whose
-/// texels are at least as wide as the footprint's larger axis (the coarser of the two
-/// levels around it: OpenImageIO's MipModeOneLevel choice for a round footprint), one
-/// bilinear probe at texel centres (x = s w - 1/2), the file's wrap per axis.
+/// Two kernels (documented in shading/material/texture.h and docs/scene-format.md):
+/// - `bilinear`, TextureFilter::coarse (a probe hit's entry albedo and bumped normal, the
+///   shading of later bounces): the level is the finest whose texels are at least as wide
+///   as the footprint's larger axis (the coarser of the two levels around it: OpenImageIO's
+///   MipModeOneLevel choice for a round footprint), one bilinear probe at texel centres
+///   (x = s w - 1/2), the file's wrap per axis;
+/// - `filtered`, TextureFilter::fine where the footprint is minified: anisotropic (below).
 
 #include <OpenImageIO/imagecache.h>
 
@@ -28,6 +30,7 @@ enum class Format : uint8_t { u8, u16, f16, f32 };
 /// One MIP level: its size and its tiles' size, in texels.
 struct Level {
   int width = 1, height = 1, tile_width = 1, tile_height = 1;
+  int tile_shift_x = 0, tile_shift_y = 0;  ///< log2 of the tile's size (a power of two)
   float scale = 1;  ///< this level's texels per texel of the finest (the larger of the two axes' ratios)
 };
 
@@ -41,7 +44,8 @@ struct File {
 };
 
 /// Describes `path` (already opened by the system) into `out`. False when its layout is
-/// not one these lookups read (more than 4 channels, an unusual texel type, untiled):
+/// not one these lookups read (more than 4 channels, an unusual texel type, untiled, tiles
+/// whose size is not a power of two):
 /// the caller then keeps OpenImageIO's own filter for it.
 bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out);
 
@@ -61,7 +65,10 @@ class Memo {
   const void* tile(const File& f, int level, int x, int y, int& x0, int& y0, std::string& error);
 
  private:
-  static constexpr int kSlots = 16;
+  // why 32: a painted asset's albedo and bump, four UDIM tiles each, at a probe hit's and
+  // a camera hit's level; the pinned tiles (32 x 24 KiB of 64 x 64 half RGB per thread)
+  // stay small against any cache bound.
+  static constexpr int kSlots = 32;
   struct Slot {
     uint64_t key = ~uint64_t(0);
     OIIO::ImageCache::Tile* tile = nullptr;
@@ -79,6 +86,20 @@ class Memo {
 /// given the first channel's derivatives in s and t. False (and `error` set) when a tile
 /// cannot be read; `out` is then 0.
 bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
+              float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error);
+
+/// The largest ratio of a footprint's length to its width that `filtered` follows: a
+/// longer one is widened to it (blurred across, as OpenImageIO does beyond its
+/// `anisotropic` option).
+inline constexpr float kMaxAnisotropy = 16;
+
+/// The fine filter of a minified lookup, with the same arguments and results as
+/// `bilinear`: probes spaced a texel apart (at most kMaxAnisotropy) along the footprint's
+/// major axis, each the bilinear blend of the two MIP levels around the footprint's width
+/// across that axis (its area over the major axis' length, at least 1/kMaxAnisotropy of
+/// it), weighed equally. A footprint under a texel in both directions is one bilinear
+/// probe of the finest level.
+bool filtered(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
               float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error);
 
 }  // namespace dermis::texture_tiles

@@ -108,63 +108,54 @@ OIIO::TextureOpt::Wrap oiio_wrap(TextureWrap w) {
   }
 }
 
-TEST(TextureSystem, LookupsEqualOiioCalledDirectly) {
+TEST(TextureSystem, MagnifiedLookupsEqualOiioCalledDirectly) {
   TempDir dir;
   const std::string tx = dir / "pattern.tx";
   write_tx(tx, 64, 48, 3, pattern(64, 48));
   TextureSystem sys(options(dir));
   // An independent OIIO system with the documented mapping: s = u, t = 1 - v, dt = -dv.
   OIIO::TextureSystem* ref = OIIO::TextureSystem::create(false);
+  // The documented fine filter (shading/material/texture.h, docs/scene-format.md): where
+  // the footprint is narrower than a quarter texel (64 x 48 here), OIIO's defaults (smart
+  // bicubic); elsewhere Dermis's own filter (FineLookups* below).
   const std::vector<TextureContext> contexts = {
-      {{0.3f, 0.6f}, {0, 0}, {0, 0}},                  // point lookup (bicubic magnification)
-      {{0.71f, 0.2f}, {0.02f, 0.0f}, {0.0f, 0.01f}},   // a footprint of about a texel
-      {{0.5f, 0.5f}, {0.15f, 0.1f}, {-0.05f, 0.12f}},  // wide, anisotropic, skewed: dt's sign matters
-      {{1.37f, -0.4f}, {0.01f, 0}, {0, 0.01f}},        // outside [0, 1]: wrapped
+      {{0.3f, 0.6f}, {0, 0}, {0, 0}},                         // point lookup
+      {{0.71f, 0.2f}, {0.003f, 0.0f}, {0.0f, 0.004f}},        // a fifth of a texel
+      {{0.5f, 0.5f}, {0.002f, 0.001f}, {-0.001f, 0.003f}},    // skewed: dt's sign matters
+      {{1.37f, -0.4f}, {0.001f, 0}, {0, 0.001f}},             // outside [0, 1]: wrapped
   };
-  // The documented fine filter (shading/material/texture.h, docs/scene-format.md): OIIO's
-  // defaults where the footprint is narrower than a quarter texel (64 x 48 here: only the
-  // point lookup), else bilinear with the default anisotropic MIP filter. (Coarse lookups:
-  // CoarseLookupsAreOneBilinearProbeOfOneLevel.)
-  auto expected_opt = [](TextureWrap w, const TextureContext& c) {
-    OIIO::TextureOpt opt;
-    opt.swrap = opt.twrap = oiio_wrap(w);
-    const float texels = std::max(std::max(std::abs(c.duvdx.x), std::abs(c.duvdy.x)) * 64,
-                                  std::max(std::abs(c.duvdx.y), std::abs(c.duvdy.y)) * 48);
-    if (texels >= 0.25f) opt.interpmode = OIIO::TextureOpt::InterpBilinear;
-    return opt;
-  };
-  int magnified = 0, bilinear = 0;
   for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black, TextureWrap::Mirror}) {
     auto tex = sys.open(image(tx, "", w));
     for (TextureContext c : contexts) {
-        OIIO::TextureOpt opt = expected_opt(w, c);
-        (opt.interpmode == OIIO::TextureOpt::InterpSmartBicubic ? magnified : bilinear) += 1;
-        float want[3];
-        ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, c.uv.x, 1 - c.uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x,
-                                 -c.duvdy.y, 3, want));
-        Rgb got = tex->rgb(c);
-        EXPECT_EQ(got.r, want[0]) << int(w) << " at " << c.uv.x << "," << c.uv.y;
-        EXPECT_EQ(got.g, want[1]);
-        EXPECT_EQ(got.b, want[2]);
-        EXPECT_EQ(tex->scalar(c), want[0]);
+      OIIO::TextureOpt opt;
+      opt.swrap = opt.twrap = oiio_wrap(w);
+      float want[3];
+      ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, c.uv.x, 1 - c.uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x,
+                               -c.duvdy.y, 3, want));
+      Rgb got = tex->rgb(c);
+      EXPECT_EQ(got.r, want[0]) << int(w) << " at " << c.uv.x << "," << c.uv.y;
+      EXPECT_EQ(got.g, want[1]);
+      EXPECT_EQ(got.b, want[2]);
+      EXPECT_EQ(tex->scalar(c), want[0]);
     }
   }
-  EXPECT_EQ(magnified, 4);  // the point lookup, for each wrap
-  EXPECT_EQ(bilinear, 12);
-  // The filters differ: the skewed footprint's anisotropic filter against one MIP level.
-  {
-    auto tex = sys.open(image(tx));
-    TextureContext coarse = contexts[2];
-    coarse.filter = TextureFilter::coarse;
-    EXPECT_NE(tex->rgb(contexts[2]).g, tex->rgb(coarse).g);
-  }
-  // The skewed footprint really filters: it differs from a point lookup there.
-  auto tex = sys.open(image(tx));
-  EXPECT_NE(tex->rgb(contexts[2]).g, tex->rgb({contexts[2].uv, {0, 0}, {0, 0}}).g);
   OIIO::TextureSystem::destroy(ref);
   TextureStats s = sys.stats();
   EXPECT_EQ(s.direct, 1);  // a .tx in the working space is used as it is
   EXPECT_EQ(s.converted, 0);
+}
+
+/// Every MIP level of a three-channel file, as float texels (row 0 at the top).
+void read_levels(const std::string& tx, std::vector<std::vector<float>>& levels,
+                 std::vector<std::array<int, 2>>& sizes) {
+  auto in = OIIO::ImageInput::open(tx);
+  ASSERT_TRUE(in);
+  for (int l = 0; in->seek_subimage(0, l); ++l) {
+    const OIIO::ImageSpec& sp = in->spec();
+    sizes.push_back({sp.width, sp.height});
+    levels.emplace_back(size_t(sp.width) * sp.height * 3);
+    ASSERT_TRUE(in->read_image(0, l, 0, 3, OIIO::TypeDesc::FLOAT, levels.back().data()));
+  }
 }
 
 /// Bilinear at texel centres of one level's texels (`px`: w x h x 3, row 0 at the top) with
@@ -205,19 +196,9 @@ TEST(TextureSystem, CoarseLookupsAreOneBilinearProbeOfOneLevel) {
   const std::string tx = dir / "pattern.tx";
   write_tx(tx, 64, 48, 3, pattern(64, 48));
   TextureSystem sys(options(dir));
-  // Every MIP level's texels, as the file holds them.
   std::vector<std::vector<float>> levels;
   std::vector<std::array<int, 2>> sizes;
-  {
-    auto in = OIIO::ImageInput::open(tx);
-    ASSERT_TRUE(in);
-    for (int l = 0; in->seek_subimage(0, l); ++l) {
-      const OIIO::ImageSpec& sp = in->spec();
-      sizes.push_back({sp.width, sp.height});
-      levels.emplace_back(size_t(sp.width) * sp.height * 3);
-      ASSERT_TRUE(in->read_image(0, l, 0, 3, OIIO::TypeDesc::FLOAT, levels.back().data()));
-    }
-  }
+  read_levels(tx, levels, sizes);
   ASSERT_EQ(sizes.size(), 7u);  // 64x48 down to 1x1
   // The documented level: the finest whose texels are at least as wide as the footprint's
   // larger axis (in texels of the finest level).
@@ -276,6 +257,135 @@ TEST(TextureSystem, CoarseLookupsAreOneBilinearProbeOfOneLevel) {
   EXPECT_EQ(round, 4 * 5 * 7);
   OIIO::TextureSystem::destroy(ref);
   EXPECT_EQ(sys.stats().lookup_errors, 0u);
+}
+
+
+/// The documented fine filter of a minified footprint (src/io/texture_tiles.h), written
+/// from its definition over the levels' texels: probes a texel apart along the major axis,
+/// each a blend of the two levels around the width across it.
+float fine_reference(const std::vector<std::vector<float>>& levels, const std::vector<std::array<int, 2>>& sizes,
+                     TextureWrap wrap, const TextureContext& c, int ch) {
+  const float W = float(sizes[0][0]), H = float(sizes[0][1]);
+  const float s = c.uv.x, t = 1 - c.uv.y;
+  const Vec2 a{c.duvdx.x * W, -c.duvdx.y * H}, b{c.duvdy.x * W, -c.duvdy.y * H};
+  auto len = [](Vec2 x) { return std::sqrt(x.x * x.x + x.y * x.y); };
+  const bool a_major = len(a) >= len(b);
+  const Vec2 m = a_major ? a : b;
+  const Vec2 m_st = a_major ? Vec2{c.duvdx.x, -c.duvdx.y} : Vec2{c.duvdy.x, -c.duvdy.y};
+  const float major = len(m);
+  const float minor = std::max(major > 0 ? std::abs(a.x * b.y - a.y * b.x) / major : 0.0f, major / 16);
+  const int last = int(sizes.size()) - 1;
+  const float lod = minor > 1 ? std::log2(minor) : 0.0f;
+  const int l0 = std::min(int(std::floor(lod)), last), l1 = std::min(l0 + 1, last);
+  const float f1 = l0 < last ? lod - std::floor(lod) : 0.0f;
+  const int n = std::clamp(int(std::ceil(major / std::max(minor, 1.0f))), 1, 16);
+  float v = 0;
+  for (int i = 0; i < n; ++i) {
+    const float k = (float(i) + 0.5f) / float(n) - 0.5f;
+    const float ps = s + k * m_st.x, pt = t + k * m_st.y;
+    v += (1 - f1) * bilinear_reference(levels[size_t(l0)], sizes[size_t(l0)][0], sizes[size_t(l0)][1], wrap, ps, pt, ch);
+    if (f1 > 0)
+      v += f1 * bilinear_reference(levels[size_t(l1)], sizes[size_t(l1)][0], sizes[size_t(l1)][1], wrap, ps, pt, ch);
+  }
+  return v / float(n);
+}
+
+TEST(TextureSystem, FineLookupsFilterAlongTheFootprintAsDocumented) {
+  TempDir dir;
+  const std::string tx = dir / "pattern.tx";
+  write_tx(tx, 64, 48, 3, pattern(64, 48));
+  TextureSystem sys(options(dir));
+  std::vector<std::vector<float>> levels;
+  std::vector<std::array<int, 2>> sizes;
+  read_levels(tx, levels, sizes);
+  const std::vector<std::pair<Vec2, Vec2>> footprints = {
+      {{0.01f, 0}, {0, 0.01f}},              // under a texel both ways: one bilinear probe
+      {{0.02f, 0.0f}, {0.0f, 0.01f}},        // about a texel
+      {{0.15f, 0.1f}, {-0.05f, 0.12f}},      // wide, anisotropic, skewed: dt's sign matters
+      {{0.25f, 0.003f}, {-0.001f, 0.009f}},  // 16 texels long, half a texel wide
+      {{0.002f, 0.5f}, {0.3f, 0.001f}},      // two long axes: the longer one leads
+      {{0.9f, 0}, {0, 0.001f}},              // beyond 16:1: widened
+  };
+  const std::vector<Vec2> points = {{0.3f, 0.6f}, {0.71f, 0.2f}, {0.02f, 0.97f}, {1.37f, -0.4f}};
+  for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black, TextureWrap::Mirror}) {
+    auto tex = sys.open(image(tx, "", w));
+    for (Vec2 uv : points)
+      for (auto [dx, dy] : footprints) {
+        TextureContext c{uv, dx, dy};
+        const Rgb got = tex->rgb(c);
+        for (int ch = 0; ch < 3; ++ch)
+          EXPECT_NEAR(got[ch], fine_reference(levels, sizes, w, c, ch), 2e-6f)
+              << int(w) << " " << uv.x << "," << uv.y << " footprint " << dx.x << "," << dx.y << " " << dy.x << ","
+              << dy.y << " channel " << ch;
+      }
+  }
+  EXPECT_EQ(sys.stats().lookup_errors, 0u);
+}
+
+TEST(TextureSystem, FineLookupsKeepALinearRampAndAverageACheckerboard) {
+  TempDir dir;
+  // A linear ramp: every centred, normalized filter returns its value at the centre, on
+  // every MIP level (a box-filtered ramp is the same ramp); OIIO's own filter too.
+  const int n = 64;
+  std::vector<float> ramp(size_t(n) * n * 3), checker(size_t(n) * n * 3), stripes(size_t(n) * n * 3);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float s = (float(x) + 0.5f) / n, t = (float(y) + 0.5f) / n;
+        ramp[(size_t(y) * n + x) * 3 + c] = 0.25f + 0.5f * s + 0.2f * t;
+        checker[(size_t(y) * n + x) * 3 + c] = float((x + y) % 2);
+        stripes[(size_t(y) * n + x) * 3 + c] = float(x % 2);  // one-texel stripes along t
+      }
+  write_tx(dir / "ramp.tx", n, n, 3, ramp);
+  write_tx(dir / "checker.tx", n, n, 3, checker);
+  write_tx(dir / "stripes.tx", n, n, 3, stripes);
+  TextureSystem sys(options(dir));
+  auto tex = sys.open(image(dir / "ramp.tx", "", TextureWrap::Clamp));
+  OIIO::TextureSystem* ref = OIIO::TextureSystem::create(false);
+  OIIO::TextureOpt opt;
+  opt.swrap = opt.twrap = OIIO::TextureOpt::WrapClamp;
+  int compared = 0;
+  for (float u : {0.4f, 0.5f, 0.55f})
+    for (float v : {0.45f, 0.5f, 0.6f})
+      for (auto [dx, dy] : std::vector<std::pair<Vec2, Vec2>>{{{0.01f, 0}, {0, 0.01f}},
+                                                               {{0.05f, 0.01f}, {-0.01f, 0.04f}},
+                                                               {{0.2f, 0.0f}, {0.0f, 0.02f}},
+                                                               {{0.03f, 0.2f}, {0.01f, -0.003f}}}) {
+        TextureContext c{{u, v}, dx, dy};
+        const float want = 0.25f + 0.5f * u + 0.2f * (1 - v);
+        EXPECT_NEAR(tex->scalar(c), want, 1e-5f) << u << "," << v << " " << dx.x << "," << dy.y;
+        float oiio[3];
+        ASSERT_TRUE(ref->texture(OIIO::ustring(dir / "ramp.tx"), opt, u, 1 - v, dx.x, -dx.y, dy.x, -dy.y, 3, oiio));
+        EXPECT_NEAR(oiio[0], want, 1e-4f);  // OIIO's filter agrees
+        ++compared;
+      }
+  EXPECT_EQ(compared, 36);
+  OIIO::TextureSystem::destroy(ref);
+  // A one-texel checkerboard: a footprint 8 texels long and half a texel wide averages it
+  // to grey along either axis (eight probes a texel apart see alternate texels), where a
+  // footprint of a third of a texel at a texel centre is black or white; a round footprint
+  // of 4 texels reads a grey MIP level.
+  auto chk = sys.open(image(dir / "checker.tx", "", TextureWrap::Periodic));
+  for (float u : {0.1f, 0.33f, 0.5f, 0.77f})
+    for (float v : {0.2f, 0.5f, 0.81f}) {
+      const Vec2 centre{(std::floor(u * n) + 0.5f) / n, (std::floor(v * n) + 0.5f) / n};
+      const float point = chk->scalar({centre, {0.3f / n, 0}, {0, 0.3f / n}});
+      EXPECT_TRUE(std::abs(point) < 1e-6f || std::abs(point - 1) < 1e-6f) << point;
+      EXPECT_NEAR(chk->scalar({{u, v}, {8.0f / n, 0}, {0, 0.5f / n}}), 0.5f, 1e-5f) << u << "," << v;
+      EXPECT_NEAR(chk->scalar({{u, v}, {0, 0.5f / n}, {0, 8.0f / n}}), 0.5f, 1e-5f) << u << "," << v;
+      EXPECT_NEAR(chk->scalar({{u, v}, {4.0f / n, 0}, {0, 4.0f / n}}), 0.5f, 1e-5f) << u << "," << v;
+    }
+  // Anisotropic, not blurred across: one-texel stripes seen through a footprint 8 texels
+  // long along them and a third of a texel across stay black or white at a stripe's
+  // centre (an isotropic filter of the footprint's length would read grey), and average to
+  // grey through the same footprint turned across them.
+  auto str = sys.open(image(dir / "stripes.tx", "", TextureWrap::Periodic));
+  for (int x : {5, 12, 31, 40})
+    for (float v : {0.2f, 0.5f, 0.81f}) {
+      const float u = (float(x) + 0.5f) / n;
+      EXPECT_NEAR(str->scalar({{u, v}, {0.3f / n, 0}, {0, 8.0f / n}}), float(x % 2), 1e-5f) << x << "," << v;
+      EXPECT_NEAR(str->scalar({{u, v}, {8.0f / n, 0}, {0, 0.3f / n}}), 0.5f, 1e-5f) << x << "," << v;
+    }
 }
 
 TEST(TextureSystem, VRunsUpTheImage) {
