@@ -16,7 +16,7 @@ namespace dermis {
 /// How carefully a lookup filters over its footprint.
 /// - `fine`: what a pixel shows directly (the camera's first hit): anisotropic MIP
 ///   filtering (bilinear probes along the footprint's longer axis, two levels blended);
-///   smart-bicubic interpolation where texels are large on screen (magnified).
+///   bicubic (B-spline) interpolation where texels are large on screen (magnified).
 /// - `coarse`: values blurred again before they reach a pixel (a probe hit's entry albedo,
 ///   which the profile blurs; the shading of later bounces): one bilinear probe within one
 ///   MIP level, the finest whose texels are at least as wide as the footprint's larger axis

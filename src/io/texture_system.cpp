@@ -329,12 +329,14 @@ class OiioTexture final : public Texture {
     const PerThread& pt = perthread(*sys_);
     const texture_tiles::File& file = files_[tile];
     const bool coarse = ctx.filter == TextureFilter::coarse, large = !coarse && magnified(ctx, sizes_[tile]);
-    if (file.handle && !large) {
+    if (file.handle) {
       std::string err;
-      const bool ok = coarse ? texture_tiles::bilinear(file, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y,
-                                                       ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt, err)
-                             : texture_tiles::filtered(file, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y,
-                                                       ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt, err);
+      const bool ok =
+          coarse  ? texture_tiles::bilinear(file, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
+                                            -ctx.duvdy.y, n, out, dds, ddt, err)
+          : large ? texture_tiles::bicubic(file, *pt.memo, wrap_, wrap_, s, t, n, out, dds, ddt, err)
+                  : texture_tiles::filtered(file, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
+                                            -ctx.duvdy.y, n, out, dds, ddt, err);
       if (!ok) sys_->record_error(err);
       return;
     }
@@ -381,8 +383,8 @@ class OiioTexture final : public Texture {
   bool udim_;
   texture_tiles::Wrap wrap_;
   int rows_;
-  // why: OIIO's smart-bicubic filter is kept where texels are larger than the footprint
-  // (its curvature shows there); the other two serve only a file texture_tiles cannot read.
+  // For a file texture_tiles cannot read. why smart bicubic only where magnified: its
+  // curvature shows only where texels are larger than the footprint.
   OIIO::TextureOpt magnified_;  ///< fine, magnified: OIIO's defaults (smart bicubic, anisotropic MIP)
   OIIO::TextureOpt minified_;   ///< fine, minified: bilinear, anisotropic MIP
   OIIO::TextureOpt coarse_;     ///< TextureFilter::coarse: bilinear, one MIP level

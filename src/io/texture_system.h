@@ -19,12 +19,12 @@
 /// resolved per lookup from the (u, v) coordinate by a tile table built when the texture
 /// is opened; each tile is its own file (converted or direct) and is filtered within its
 /// tile. Lookups use the shading point's UV footprint (OBJ uv with v up; OIIO's t = 1 - v)
-/// for MIP selection, and OIIO's per-thread data. TextureFilter::fine is OIIO's own
-/// smart-bicubic lookup where the footprint is narrower than a quarter texel of the tile's
-/// finest level, and elsewhere an anisotropic MIP filter; TextureFilter::coarse is one
-/// bilinear probe within one MIP level. Both of the latter read the texels from the
-/// system's own tile cache (src/io/texture_tiles.h: a TextureSystem::texture call costs
-/// several times as much).
+/// for MIP selection. TextureFilter::fine is OIIO's bicubic interpolation where the
+/// footprint is narrower than a quarter texel of the tile's finest level, and elsewhere an
+/// anisotropic MIP filter; TextureFilter::coarse is one bilinear probe within one MIP level.
+/// All three read the texels from the system's own tile cache (src/io/texture_tiles.h: a
+/// TextureSystem::texture call costs several times as much); TextureSystem::texture itself
+/// serves only files whose layout those cannot read.
 
 #include <cstdint>
 #include <functional>

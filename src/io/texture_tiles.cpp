@@ -255,6 +255,94 @@ bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float 
   return true;
 }
 
+namespace {
+
+/// Uniform cubic B-spline weights of the four texels around a fraction `x` in [0, 1), and
+/// their derivatives in x.
+void bspline(float x, float w[4], float dw[4]) {
+  const float x2 = x * x, x3 = x2 * x, o = 1 - x;
+  w[0] = o * o * o / 6;
+  w[1] = (3 * x3 - 6 * x2 + 4) / 6;
+  w[2] = (-3 * x3 + 3 * x2 + 3 * x + 1) / 6;
+  w[3] = x3 / 6;
+  dw[0] = -0.5f * o * o;
+  dw[1] = 1.5f * x2 - 2 * x;
+  dw[2] = -1.5f * x2 + x + 0.5f;
+  dw[3] = 0.5f * x2;
+}
+
+template <Format F>
+void cubic_sum(const void* const p[16], const size_t at[16], int nc, const float wx[4], const float wy[4],
+               const float dwx[4], const float dwy[4], float* v, float& dx, float& dy) {
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      const int k = j * 4 + i;
+      if (!p[k]) continue;
+      const float w = wx[i] * wy[j];
+      const float t0 = texel(p[k], F, at[k]);
+      v[0] += w * t0;
+      for (int c = 1; c < nc; ++c) v[c] += w * texel(p[k], F, at[k] + size_t(c));
+      dx += dwx[i] * wy[j] * t0;
+      dy += wx[i] * dwy[j] * t0;
+    }
+}
+
+}  // namespace
+
+bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, int n, float* out, float* dds,
+             float* ddt, std::string& error) {
+  const Level& L = f.levels[0];
+  const float x = s * float(L.width) - 0.5f, y = t * float(L.height) - 0.5f;
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const int ix = int(std::clamp(fx0, -1e8f, 1e8f)) - 1, iy = int(std::clamp(fy0, -1e8f, 1e8f)) - 1;
+  float wx[4], wy[4], dwx[4], dwy[4];
+  bspline(x - fx0, wx, dwx);
+  bspline(y - fy0, wy, dwy);
+  const void* p[16] = {};
+  size_t at[16] = {};
+  const size_t nch = size_t(f.channels);
+  if (ix >= 0 && iy >= 0 && ix + 3 < L.width && iy + 3 < L.height && (ix & (L.tile_width - 1)) + 3 < L.tile_width &&
+      (iy & (L.tile_height - 1)) + 3 < L.tile_height) {
+    int x0 = 0, y0 = 0;
+    const void* q = memo.tile(f, 0, ix, iy, x0, y0, error);
+    if (!q) return failed(n, out, dds, ddt);
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i) {
+        p[j * 4 + i] = q;
+        at[j * 4 + i] = (size_t(iy + j - y0) * size_t(L.tile_width) + size_t(ix + i - x0)) * nch;
+      }
+  } else {
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i) {
+        int X = ix + i, Y = iy + j;
+        if (!wrap(swrap, X, L.width) || !wrap(twrap, Y, L.height)) continue;
+        int x0 = 0, y0 = 0;
+        const void* q = memo.tile(f, 0, X, Y, x0, y0, error);
+        if (!q) return failed(n, out, dds, ddt);
+        p[j * 4 + i] = q;
+        at[j * 4 + i] = (size_t(Y - y0) * size_t(L.tile_width) + size_t(X - x0)) * nch;
+      }
+  }
+  const int nc = std::min(n, f.channels);
+  float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
+  switch (f.format) {
+    case Format::u8:
+      cubic_sum<Format::u8>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy);
+      break;
+    case Format::u16:
+      cubic_sum<Format::u16>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy);
+      break;
+    case Format::f16:
+      cubic_sum<Format::f16>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy);
+      break;
+    case Format::f32:
+      cubic_sum<Format::f32>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy);
+      break;
+  }
+  finish(f, n, v, float(L.width) * dx, float(L.height) * dy, out, dds, ddt);
+  return true;
+}
+
 bool filtered(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
               float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error) {
   const Level& L0 = f.levels[0];

@@ -14,7 +14,8 @@
 ///   as the footprint's larger axis (the coarser of the two levels around it: OpenImageIO's
 ///   MipModeOneLevel choice for a round footprint), one bilinear probe at texel centres
 ///   (x = s w - 1/2), the file's wrap per axis;
-/// - `filtered`, TextureFilter::fine where the footprint is minified: anisotropic (below).
+/// - `filtered`, TextureFilter::fine where the footprint is minified: anisotropic (below);
+/// - `bicubic`, TextureFilter::fine where it is magnified.
 
 #include <OpenImageIO/imagecache.h>
 
@@ -101,5 +102,11 @@ inline constexpr float kMaxAnisotropy = 16;
 /// probe of the finest level.
 bool filtered(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
               float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error);
+
+/// A magnified lookup (a footprint under a quarter texel): the uniform cubic B-spline of
+/// the finest level's 4 x 4 texels around (s, t) (OpenImageIO's bicubic interpolation),
+/// and the first channel's derivatives. Arguments and results as `bilinear`'s.
+bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, int n, float* out, float* dds,
+             float* ddt, std::string& error);
 
 }  // namespace dermis::texture_tiles

@@ -133,10 +133,10 @@ TEST(TextureSystem, MagnifiedLookupsEqualOiioCalledDirectly) {
       ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, c.uv.x, 1 - c.uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x,
                                -c.duvdy.y, 3, want));
       Rgb got = tex->rgb(c);
-      EXPECT_EQ(got.r, want[0]) << int(w) << " at " << c.uv.x << "," << c.uv.y;
-      EXPECT_EQ(got.g, want[1]);
-      EXPECT_EQ(got.b, want[2]);
-      EXPECT_EQ(tex->scalar(c), want[0]);
+      EXPECT_NEAR(got.r, want[0], 1e-6f) << int(w) << " at " << c.uv.x << "," << c.uv.y;
+      EXPECT_NEAR(got.g, want[1], 1e-6f);
+      EXPECT_NEAR(got.b, want[2], 1e-6f);
+      EXPECT_NEAR(tex->scalar(c), want[0], 1e-6f);
     }
   }
   OIIO::TextureSystem::destroy(ref);
