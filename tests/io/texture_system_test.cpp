@@ -388,6 +388,48 @@ TEST(TextureSystem, FineLookupsKeepALinearRampAndAverageACheckerboard) {
     }
 }
 
+TEST(TextureSystem, AFileTheTilePathCannotReadIsFilteredByOpenImageIO) {
+  TempDir dir;
+  // Tiles of 48 x 48 texels (not a power of two): used directly (tiled, MIP-mapped, in the
+  // working space), but filtered by TextureSystem::texture with the documented options.
+  const std::string tx = dir / "odd_tiles.tx";
+  {
+    const std::vector<float> px = pattern(64, 48);
+    OIIO::ImageSpec spec(64, 48, 3, OIIO::TypeDesc::FLOAT);
+    OIIO::ImageBuf buf(spec, const_cast<float*>(px.data()));
+    OIIO::ImageSpec config;
+    config.format = OIIO::TypeDesc::FLOAT;
+    config.tile_width = config.tile_height = 48;
+    config.attribute("maketx:fileformatname", "tiff");
+    ASSERT_TRUE(OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, buf, tx, config));
+    auto in = OIIO::ImageInput::open(tx);
+    ASSERT_TRUE(in);
+    ASSERT_EQ(in->spec().tile_width, 48);
+  }
+  TextureSystem sys(options(dir));
+  auto tex = sys.open(image(tx, "", TextureWrap::Clamp));
+  OIIO::TextureSystem* ref = OIIO::TextureSystem::create(false);
+  for (TextureFilter f : {TextureFilter::fine, TextureFilter::coarse})
+    for (auto [dx, dy] : std::vector<std::pair<Vec2, Vec2>>{
+             {{0, 0}, {0, 0}}, {{0.02f, 0.0f}, {0.0f, 0.01f}}, {{0.15f, 0.1f}, {-0.05f, 0.12f}}}) {
+      TextureContext c{{0.61f, 0.33f}, dx, dy, f};
+      OIIO::TextureOpt opt;
+      opt.swrap = opt.twrap = OIIO::TextureOpt::WrapClamp;
+      const bool point = dx.x == 0 && dy.y == 0;
+      if (f == TextureFilter::coarse || !point) opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+      if (f == TextureFilter::coarse) opt.mipmode = OIIO::TextureOpt::MipModeOneLevel;
+      float want[3];
+      ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, c.uv.x, 1 - c.uv.y, dx.x, -dx.y, dy.x, -dy.y, 3, want));
+      const Rgb got = tex->rgb(c);
+      EXPECT_EQ(got.r, want[0]) << int(f) << " " << dx.x;
+      EXPECT_EQ(got.g, want[1]);
+      EXPECT_EQ(got.b, want[2]);
+    }
+  OIIO::TextureSystem::destroy(ref);
+  EXPECT_EQ(sys.stats().direct, 1);
+  EXPECT_EQ(sys.stats().lookup_errors, 0u);
+}
+
 TEST(TextureSystem, VRunsUpTheImage) {
   TempDir dir;
   // Top half red, bottom half blue (row 0 is the top of the file).
