@@ -39,11 +39,21 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// Lookup counters, one cache line per slot, a slot per thread (threads beyond the slot
-/// count share, still exactly, through the atomic add).
+/// Lookup counters, one cache line per slot: each of the first kSlots threads owns a slot
+/// and adds to it with a plain load and store (a locked add at every lookup cost 0.8 % of
+/// a textured render); later threads share one more slot through an atomic add. Exact
+/// either way; total() may be read while lookups run.
 class LookupCounter {
  public:
-  void add() { slots_[slot()].n.fetch_add(1, std::memory_order_relaxed); }
+  void add() {
+    const unsigned k = slot();
+    if (k < kSlots) {
+      std::atomic<uint64_t>& n = slots_[k].n;
+      n.store(n.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    } else {
+      slots_[kSlots].n.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
   uint64_t total() const {
     uint64_t s = 0;
     for (const Slot& x : slots_) s += x.n.load(std::memory_order_relaxed);
@@ -51,16 +61,17 @@ class LookupCounter {
   }
 
  private:
-  static constexpr int kSlots = 64;
+  static constexpr unsigned kSlots = 64;
   struct alignas(64) Slot {
     std::atomic<uint64_t> n{0};
   };
+  /// This thread's number, the same for every counter (a thread keeps it for its life).
   static unsigned slot() {
     static std::atomic<unsigned> next{0};
-    thread_local unsigned mine = next.fetch_add(1, std::memory_order_relaxed) % kSlots;
+    thread_local unsigned mine = std::min(next.fetch_add(1, std::memory_order_relaxed), kSlots);
     return mine;
   }
-  std::array<Slot, kSlots> slots_;
+  std::array<Slot, kSlots + 1> slots_;
 };
 
 std::string join(const std::vector<std::string>& v) {
