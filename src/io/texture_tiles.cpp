@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace dermis::texture_tiles {
 
@@ -149,6 +150,21 @@ const void* Memo::tile(const File& f, int level, int x, int y, int& x0, int& y0,
 
 namespace {
 
+/// Calls `fn` with the texel format as a compile-time constant (std::integral_constant).
+template <class Fn>
+void with_format(Format f, Fn&& fn) {
+  switch (f) {
+    case Format::u8:
+      return fn(std::integral_constant<Format, Format::u8>{});
+    case Format::u16:
+      return fn(std::integral_constant<Format, Format::u16>{});
+    case Format::f16:
+      return fn(std::integral_constant<Format, Format::f16>{});
+    case Format::f32:
+      return fn(std::integral_constant<Format, Format::f32>{});
+  }
+}
+
 /// The bilinear blend of four texels' first `nc` channels (texel k at p[k] + at[k], absent
 /// where p[k] is null) and the first channel's derivatives in x and y.
 template <Format F>
@@ -202,20 +218,7 @@ bool probe(const File& f, Memo& memo, Wrap swrap, Wrap twrap, int level, float s
     }
   }
   float dx = 0, dy = 0;
-  switch (f.format) {
-    case Format::u8:
-      blend<Format::u8>(p, at, nc, fx, fy, v, dx, dy);
-      break;
-    case Format::u16:
-      blend<Format::u16>(p, at, nc, fx, fy, v, dx, dy);
-      break;
-    case Format::f16:
-      blend<Format::f16>(p, at, nc, fx, fy, v, dx, dy);
-      break;
-    case Format::f32:
-      blend<Format::f32>(p, at, nc, fx, fy, v, dx, dy);
-      break;
-  }
+  with_format(f.format, [&](auto F) { blend<F.value>(p, at, nc, fx, fy, v, dx, dy); });
   dvds = float(L.width) * dx;
   dvdt = float(L.height) * dy;
   return true;
@@ -325,20 +328,7 @@ bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t
   }
   const int nc = std::min(n, f.channels);
   float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
-  switch (f.format) {
-    case Format::u8:
-      cubic_sum<Format::u8>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy);
-      break;
-    case Format::u16:
-      cubic_sum<Format::u16>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy);
-      break;
-    case Format::f16:
-      cubic_sum<Format::f16>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy);
-      break;
-    case Format::f32:
-      cubic_sum<Format::f32>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy);
-      break;
-  }
+  with_format(f.format, [&](auto F) { cubic_sum<F.value>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy); });
   finish(f, n, v, float(L.width) * dx, float(L.height) * dy, out, dds, ddt);
   return true;
 }

@@ -191,14 +191,24 @@ float bilinear_reference(const std::vector<float>& px, int w, int h, TextureWrap
   return v;
 }
 
-TEST(TextureSystem, CoarseLookupsAreOneBilinearProbeOfOneLevel) {
+/// The 64 x 48 pattern as a .tx in a temporary folder, with its MIP levels' texels.
+struct PatternTexture {
   TempDir dir;
-  const std::string tx = dir / "pattern.tx";
-  write_tx(tx, 64, 48, 3, pattern(64, 48));
-  TextureSystem sys(options(dir));
+  std::string tx = dir / "pattern.tx";
   std::vector<std::vector<float>> levels;
   std::vector<std::array<int, 2>> sizes;
-  read_levels(tx, levels, sizes);
+  PatternTexture() {
+    write_tx(tx, 64, 48, 3, pattern(64, 48));
+    read_levels(tx, levels, sizes);
+  }
+};
+
+TEST(TextureSystem, CoarseLookupsAreOneBilinearProbeOfOneLevel) {
+  PatternTexture pt;
+  const std::string& tx = pt.tx;
+  TextureSystem sys(options(pt.dir));
+  const auto& levels = pt.levels;
+  const auto& sizes = pt.sizes;
   ASSERT_EQ(sizes.size(), 7u);  // 64x48 down to 1x1
   // The documented level: the finest whose texels are at least as wide as the footprint's
   // larger axis (in texels of the finest level).
@@ -291,13 +301,11 @@ float fine_reference(const std::vector<std::vector<float>>& levels, const std::v
 }
 
 TEST(TextureSystem, FineLookupsFilterAlongTheFootprintAsDocumented) {
-  TempDir dir;
-  const std::string tx = dir / "pattern.tx";
-  write_tx(tx, 64, 48, 3, pattern(64, 48));
-  TextureSystem sys(options(dir));
-  std::vector<std::vector<float>> levels;
-  std::vector<std::array<int, 2>> sizes;
-  read_levels(tx, levels, sizes);
+  PatternTexture pt;
+  const std::string& tx = pt.tx;
+  TextureSystem sys(options(pt.dir));
+  const auto& levels = pt.levels;
+  const auto& sizes = pt.sizes;
   const std::vector<std::pair<Vec2, Vec2>> footprints = {
       {{0.01f, 0}, {0, 0.01f}},              // under a texel both ways: one bilinear probe
       {{0.02f, 0.0f}, {0.0f, 0.01f}},        // about a texel
