@@ -1,19 +1,25 @@
 #!/usr/bin/env python3
-"""The control for the seam check of the painted head (README, "Why the joined head | lips
-cut is flagged"): writes into OUTDIR two shots of the head with constant albedo and no bump,
-one set, that differ only in how the surface is split:
+"""The control for the seam check of the painted head (README, "Where the joined contrasts
+come from"): writes into OUTDIR two shots of the head in one set that differ only in how the
+surface is split:
 
   objects.json  head, ear_l, ear_r and lips as four objects (the example's meshes);
-  welded.json   head and lips welded into one mesh (shared vertices: no cut at all).
+  welded.json   the four welded into one mesh (shared vertices: no cut at all; each face
+                keeps its own UVs, so the paint is looked up as before).
 
-Render both at the same settings and subtract them: wherever the cut itself changed the
-image, the difference shows a line along it. `dermis seams objects.json` measures the cut.
+Every skin material is made the shot's `skin` (the lips' own coat roughness would otherwise
+change the picture at their cut). The textures are kept; `--constant` replaces the albedo by
+a constant and drops the bump.
 
-Usage: control_welded.py OUTDIR
-  then: dermis render OUTDIR/objects.json --res 320x320 --spp 64
-        dermis render OUTDIR/welded.json  --res 320x320 --spp 64
-        oiiotool OUTDIR/objects.0001.exr --ch R,G,B OUTDIR/welded.0001.exr --ch R,G,B --sub \
-          --blur 3x3 --mulc 60 --addc 0.5 -d uint8 -o OUTDIR/difference.png
+Render both at the same settings and compare them: wherever the cut itself changed the
+image, they differ. `dermis seams objects.json` measures the cuts of a surface whose render
+is the welded one's.
+
+Usage: control_welded.py OUTDIR [--constant]
+  then: dermis render OUTDIR/objects.json --res 320x320 --spp 128
+        dermis render OUTDIR/welded.json  --res 320x320 --spp 128
+        idiff OUTDIR/objects.0001.exr OUTDIR/welded.0001.exr
+        dermis seams OUTDIR/objects.json --res 320x320 --spp 128
 """
 import json
 import os
@@ -40,11 +46,11 @@ def read_obj(path):
     return v, vt, vn, f
 
 
-def weld(head, lips, path):
-    """One OBJ of both meshes; lips vertices at a head vertex's (printed) position become
+def weld(head, part, path):
+    """One OBJ of both meshes; `part`'s vertices at a head vertex's (printed) position become
     that vertex. make_head.py writes v and vn in pairs, so a vertex's normal shares its index."""
     hv, hvt, hvn, hf = head
-    lv, lvt, lvn, lf = lips
+    lv, lvt, lvn, lf = part
     at = {p: i for i, p in enumerate(hv)}
     remap, extra = {}, []
     for i, p in enumerate(lv):
@@ -54,7 +60,7 @@ def weld(head, lips, path):
             remap[i] = len(hv) + len(extra)
             extra.append(i)
     with open(path, "w") as out:
-        out.write("# head and lips of examples/06_painted_head welded into one mesh\n")
+        out.write("# meshes of examples/06_painted_head welded into one mesh\n")
         for p in hv + [lv[i] for i in extra]:
             out.write("v %s %s %s\n" % p)
         out.writelines(hvn + [lvn[i] for i in extra])
@@ -72,30 +78,38 @@ def weld(head, lips, path):
 
 
 def main():
-    if len(sys.argv) != 2:
+    args = [a for a in sys.argv[1:] if a != "--constant"]
+    if len(args) != 1:
         sys.exit(__doc__)
-    out = os.path.abspath(sys.argv[1])
+    constant = "--constant" in sys.argv[1:]
+    out = os.path.abspath(args[0])
     os.makedirs(out, exist_ok=True)
     shot = json.load(open(os.path.join(HERE, "shot.json")))
     shot.pop("$schema", None)
     for o in shot["objects"]:
         o["mesh"] = os.path.normpath(os.path.join(HERE, o["mesh"]))
-    for name in ("skin", "ears", "lips"):
-        m = shot["materials"][name]
-        m["albedo"] = [0.56, 0.33, 0.25]
-        m["bump_scale"] = 0
-        # why: a texture path is relative to the shot; these shots live elsewhere.
-        m["bump"]["texture"] = os.path.join(HERE, m["bump"]["texture"])
+    skin = shot["materials"]["skin"]
+    # why: a texture path is relative to the shot; these shots live elsewhere.
+    for key in ("albedo", "bump"):
+        skin[key]["texture"] = os.path.join(HERE, skin[key]["texture"])
+    if constant:
+        skin["albedo"] = [0.56, 0.33, 0.25]
+        skin["bump_scale"] = 0
+    for name in ("ears", "lips"):
+        shot["materials"][name] = json.loads(json.dumps(skin))
     shot["render"]["output"] = os.path.join(out, "objects.####.exr")
     json.dump(shot, open(os.path.join(out, "objects.json"), "w"), indent=1)
 
-    n = weld(read_obj(os.path.join(HERE, "meshes/head.obj")), read_obj(os.path.join(HERE, "meshes/lips.obj")),
-             os.path.join(out, "head_lips_welded.obj"))
-    shot["objects"] = [o for o in shot["objects"] if o["name"] != "lips"]
-    shot["objects"][0]["mesh"] = os.path.join(out, "head_lips_welded.obj")
+    mesh, n = read_obj(os.path.join(HERE, "meshes/head.obj")), 0
+    for part in ("ear_l", "ear_r", "lips"):
+        path = os.path.join(out, "welded_%s.obj" % part)
+        n += weld(mesh, read_obj(os.path.join(HERE, "meshes/%s.obj" % part)), path)
+        mesh = read_obj(path)
+    shot["objects"] = [o for o in shot["objects"] if o["name"] not in ("ear_l", "ear_r", "lips")]
+    shot["objects"][0]["mesh"] = path
     shot["render"]["output"] = os.path.join(out, "welded.####.exr")
     json.dump(shot, open(os.path.join(out, "welded.json"), "w"), indent=1)
-    print("wrote %s/objects.json and welded.json (%d lips vertices welded to the head)" % (out, n))
+    print("wrote %s/objects.json and welded.json (%d vertices of the ears and lips welded to the head)" % (out, n))
 
 
 if __name__ == "__main__":

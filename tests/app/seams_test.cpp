@@ -267,6 +267,65 @@ TEST(Seams, SplitSphereIsSeamlessInOneSetAndShowsInTwo) {
   std::cout << "sphere, one set:\n" << joined.out << "sphere, two sets:\n" << split.out;
 }
 
+/// Every channel of an EXR's pixels, as floats.
+std::vector<float> exr_pixels(const fs::path& p) {
+  auto in = OIIO::ImageInput::open(p.string());
+  if (!in) return {};
+  const OIIO::ImageSpec& spec = in->spec();
+  std::vector<float> px(size_t(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data())) return {};
+  return px;
+}
+
+TEST(Seams, HalvesOfOneSetRenderTheWeldedSpherePixelForPixel) {
+  // Blurring across the meshes of a set, exactly: the sphere cut at its equator into two
+  // meshes of one set renders the same pixels, bit for bit, as the same surface welded into
+  // one mesh with the same (cut) UVs, with a painted albedo blurred through the probes and
+  // a bump. A probe crosses the cut as if it were not there. (The figures of `dermis seams`
+  // on a joined cut are therefore the picture's, never the cut's.) The halves in two sets,
+  // the control, do not render so.
+  Scratch s("welded");
+  auto material = [](const std::string& set) {
+    return R"({"type": "subsurface", "albedo": {"texture": "paint.<UDIM>.png"}, "albedo_blur": 0.5,
+            "bump": {"texture": "paint.<UDIM>.png"}, "bump_scale": 0.004, "radius": [0.25, 0.12, 0.06],
+            "ior": 1.4, "coat": {"roughness": 0.3}, "sss_set": ")" +
+           set + "\"}";
+  };
+  struct Variant {
+    bool one_mesh;
+    std::string north_set, south_set;
+  };
+  const Variant variants[3] = {{true, "skin", "skin"}, {false, "skin", "skin"}, {false, "north", "south"}};
+  std::vector<float> images[3];
+  for (int k = 0; k < 3; ++k) {
+    const Variant& v = variants[k];
+    for (const char* f : {"north.obj", "south.obj", "sphere.obj"}) fs::remove(s.dir / f);
+    write_sphere_shot(s.dir, v.north_set, v.south_set, v.one_mesh);  // meshes and paint
+    const std::string objects = v.one_mesh ? R"({"name": "sphere", "mesh": "sphere.obj", "material": "north"})"
+                                           : R"({"name": "north", "mesh": "north.obj", "material": "north"},
+                    {"name": "south", "mesh": "south.obj", "material": "south"})";
+    std::ofstream(s.dir / "shot.json") << shot_text(
+        "\"north\": " + material(v.north_set) + ", \"south\": " + material(v.south_set), objects, "[0, 1.2, 4.2]");
+    const std::string out = (s.dir / "out" / ("r" + std::to_string(k) + ".####.exr")).string();
+    CliResult r = run("render " + (s.dir / "shot.json").string() + " --spp 16 --quiet --no-preview -o " + out, s.dir);
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+    images[k] = exr_pixels(s.dir / "out" / ("r" + std::to_string(k) + ".0001.exr"));
+    ASSERT_FALSE(images[k].empty());
+  }
+  auto differing = [&](int a, int b) {
+    size_t n = 0;
+    for (size_t i = 0; i < images[a].size(); ++i) n += images[a][i] != images[b][i] ? 1 : 0;
+    return n;
+  };
+  ASSERT_EQ(images[0].size(), images[1].size());
+  ASSERT_EQ(images[0].size(), images[2].size());
+  double lit = 0;
+  for (float x : images[0]) lit += x;
+  EXPECT_GT(lit, 0);
+  EXPECT_EQ(differing(0, 1), 0u);
+  EXPECT_GT(differing(0, 2), images[0].size() / 20);
+}
+
 /// The six faces of the cube [-0.6, 0.6]^3, one mesh each, as grids of n x n quads with
 /// their own [0, 1]^2 UVs.
 void write_cube_faces(const fs::path& dir, int n) {
