@@ -459,9 +459,17 @@ int Batch::run() {
   display_.emplace(std::move(p.display));
   textures_ = std::move(p.textures);
   materials_ = std::move(p.materials);
-  if (TextureStats ts = textures_->stats(); ts.converted > 0 && !cmd_.quiet)
-    std::printf("textures: converted %d of %d files in %.2f s into %s\n", ts.converted, ts.files, ts.convert_seconds,
-                textures_->cache_dir().c_str());
+  if (TextureStats ts = textures_->stats(); !cmd_.quiet) {
+    if (ts.converted > 0)
+      std::printf("textures: converted %d of %d files in %.2f s into %s\n", ts.converted, ts.files,
+                  ts.convert_seconds, textures_->cache_dir().c_str());
+    if (ts.oiio_filtered > 0) {
+      std::printf("textures: %d of %d files are filtered by OpenImageIO's TextureSystem, several times slower per "
+                  "lookup than tiles Dermis reads itself:\n",
+                  ts.oiio_filtered, ts.files);
+      for (const std::string& n : ts.oiio_filtered_notes) std::printf("  %s\n", n.c_str());
+    }
+  }
   animated_ = shot_is_animated(shot_);
   stats_.emplace(plan_.stats);
   remove_stale_temporaries();

@@ -547,7 +547,11 @@ std::shared_ptr<const Texture> TextureSystem::Impl::open(const TextureDesc& d) {
       id = next_file_id++;
     }
     // A layout texture_tiles cannot read keeps OIIO's filter (the handle stays null).
-    texture_tiles::describe(*ic, used, id, described[at]);
+    if (std::string why; !texture_tiles::describe(*ic, used, id, described[at], why)) {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++counts.oiio_filtered;
+      if (counts.oiio_filtered_notes.size() < 8) counts.oiio_filtered_notes.push_back(file + ": " + why);
+    }
   }
   auto tex = std::make_shared<OiioTexture>(shared_from_this(), std::move(handles), std::move(sizes),
                                            std::move(described), udim, d.wrap);

@@ -68,6 +68,11 @@ struct TextureStats {
   int64_t bytes_read = 0;               ///< texel bytes read from disk (OIIO stat:bytes_read)
   int cache_mb = 0;                     ///< the bound in force
   uint64_t lookup_errors = 0;           ///< lookups OIIO failed (the texture reads black there)
+  /// Files filtered by TextureSystem::texture because Dermis cannot read their tiles
+  /// directly (slower lookups; docs/scene-format.md, Lookups), and for the first 8 of them
+  /// "file: why".
+  int oiio_filtered = 0;
+  std::vector<std::string> oiio_filtered_notes;
 };
 
 /// Opens image textures for the materials of a shot. Thread-safe for lookups; `open` and

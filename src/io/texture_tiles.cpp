@@ -59,20 +59,29 @@ inline bool wrap(Wrap m, int& c, int w) {
 
 }  // namespace
 
-bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out) {
+bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out, std::string& why) {
+  auto no = [&why](std::string reason) {
+    why = std::move(reason);
+    return false;
+  };
   OIIO::ImageCache::ImageHandle* h = ic.get_image_handle(OIIO::ustring(path));
-  if (!h || !ic.good(h)) return false;
+  if (!h || !ic.good(h)) return no("OpenImageIO cannot open it from its cache");
   File f;
   f.handle = h;
   f.id = id;
   for (int l = 0;; ++l) {
     const OIIO::ImageSpec* sp = ic.imagespec(h, nullptr, 0, l);
     if (!sp) break;
-    if (sp->tile_width <= 0 || sp->tile_height <= 0 || sp->tile_depth > 1 || sp->depth > 1 || sp->x != 0 ||
-        sp->y != 0 || sp->width <= 0 || sp->height <= 0 || sp->nchannels < 1 || sp->nchannels > 4)
-      return false;
+    if (sp->tile_width <= 0 || sp->tile_height <= 0 || sp->tile_depth > 1 || sp->depth > 1)
+      return no("not tiled in 2D at MIP level " + std::to_string(l));
+    if (sp->x != 0 || sp->y != 0 || sp->width <= 0 || sp->height <= 0)
+      return no("its data window does not start at 0, 0");
+    if (sp->nchannels < 1 || sp->nchannels > 4) return no(std::to_string(sp->nchannels) + " channels (at most 4)");
     Format fmt;
-    if (!format_of(sp->format, fmt) || (l > 0 && (fmt != f.format || sp->nchannels != f.channels))) return false;
+    if (!format_of(sp->format, fmt))
+      return no(std::string("texels of type ") + sp->format.c_str() + " (not uint8, uint16, half or float)");
+    if (l > 0 && (fmt != f.format || sp->nchannels != f.channels))
+      return no("MIP level " + std::to_string(l) + " has another texel type or channel count");
     f.format = fmt;
     f.channels = sp->nchannels;
     // why powers of two: a texel's tile and its place in it are shifts and masks (make_texture
@@ -89,28 +98,31 @@ bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& 
     L.tile_height = sp->tile_height;
     L.tile_shift_x = log2_of(sp->tile_width);
     L.tile_shift_y = log2_of(sp->tile_height);
-    if (L.tile_shift_x < 0 || L.tile_shift_y < 0) return false;
+    if (L.tile_shift_x < 0 || L.tile_shift_y < 0)
+      return no("tiles of " + std::to_string(L.tile_width) + "x" + std::to_string(L.tile_height) +
+                " texels (not a power of two; maketx writes 64x64)");
     f.levels.push_back(L);
   }
   // why: the key packs the level in 5 bits and each tile index in 19.
-  if (f.levels.empty() || f.levels.size() > 31 || id >= (1u << 20)) return false;
+  if (f.levels.empty() || f.levels.size() > 31) return no("no MIP level, or more than 31");
+  if (id >= (1u << 20)) return no("more than 2^20 texture files in one render");
   for (Level& L : f.levels) {
     L.scale = std::max(float(L.width) / float(f.levels[0].width), float(L.height) / float(f.levels[0].height));
     if ((L.width + L.tile_width - 1) / L.tile_width >= (1 << 19) ||
         (L.height + L.tile_height - 1) / L.tile_height >= (1 << 19))
-      return false;
+      return no("more than 2^19 tiles along a side");
   }
   // The cache keeps a tile in the file's type and with every channel (max_tile_channels is
   // above 4); checked once on a real tile rather than assumed.
   OIIO::ImageCache::Tile* t = ic.get_tile(h, nullptr, 0, 0, 0, 0, 0);
-  if (!t) return false;
+  if (!t) return no("its first tile cannot be read");
   OIIO::TypeDesc type;
   const bool same = ic.tile_pixels(t, type) && ic.tile_roi(t).nchannels() == f.channels &&
                     ic.tile_roi(t).width() == f.levels[0].tile_width && type == ic.tile_format(t);
   Format fmt;
   const bool ok = same && format_of(type, fmt) && fmt == f.format;
   ic.release_tile(t);
-  if (!ok) return false;
+  if (!ok) return no("the cache holds its tiles in another layout than the file's");
   out = std::move(f);
   return true;
 }

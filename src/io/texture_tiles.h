@@ -47,8 +47,8 @@ struct File {
 /// Describes `path` (already opened by the system) into `out`. False when its layout is
 /// not one these lookups read (more than 4 channels, an unusual texel type, untiled, tiles
 /// whose size is not a power of two):
-/// the caller then keeps OpenImageIO's own filter for it.
-bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out);
+/// the caller then keeps OpenImageIO's own filter for it, and `why` says what it found.
+bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out, std::string& why);
 
 /// The tiles one thread keeps pinned (ImageCache::get_tile) for its coarse lookups: a
 /// small direct-mapped table, a tile released when another takes its slot and all of

@@ -143,6 +143,7 @@ TEST(TextureSystem, MagnifiedLookupsEqualOiioCalledDirectly) {
   TextureStats s = sys.stats();
   EXPECT_EQ(s.direct, 1);  // a .tx in the working space is used as it is
   EXPECT_EQ(s.converted, 0);
+  EXPECT_EQ(s.oiio_filtered, 0);  // its tiles are read directly
 }
 
 /// Every MIP level of a three-channel file, as float texels (row 0 at the top).
@@ -434,8 +435,14 @@ TEST(TextureSystem, AFileTheTilePathCannotReadIsFilteredByOpenImageIO) {
       EXPECT_EQ(got.b, want[2]);
     }
   OIIO::TextureSystem::destroy(ref);
-  EXPECT_EQ(sys.stats().direct, 1);
-  EXPECT_EQ(sys.stats().lookup_errors, 0u);
+  const TextureStats st = sys.stats();
+  EXPECT_EQ(st.direct, 1);
+  EXPECT_EQ(st.lookup_errors, 0u);
+  // Reported, with the reason, for the render's log.
+  EXPECT_EQ(st.oiio_filtered, 1);
+  ASSERT_EQ(st.oiio_filtered_notes.size(), 1u);
+  EXPECT_NE(st.oiio_filtered_notes[0].find("odd_tiles.tx: tiles of 48x48 texels"), std::string::npos)
+      << st.oiio_filtered_notes[0];
 }
 
 TEST(TextureSystem, VRunsUpTheImage) {
