@@ -60,7 +60,13 @@ std::string folder_problem(const fs::path& dir) {
   fs::path p = dir.empty() ? fs::path(".") : dir;
   std::error_code ec;
   while (!fs::exists(p, ec)) {
-    if (!p.has_parent_path() || p.parent_path() == p) break;
+    // why: a relative folder with no parent ("out", from `dermis render shot.json` in the
+    // shot's own folder) is made in the working folder.
+    if (!p.has_parent_path()) {
+      if (p.is_relative()) p = ".";
+      break;
+    }
+    if (p.parent_path() == p) break;
     p = p.parent_path();
   }
   if (!fs::exists(p, ec)) return "cannot create folder " + dir.string();

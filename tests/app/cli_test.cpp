@@ -109,6 +109,28 @@ TEST(Cli, RendersExrAndPreviewAndLeavesNoTemporaries) {
   fs::remove_all(out);
 }
 
+TEST(Cli, RendersFromTheShotsOwnFolderIntoAFolderNotYetThere) {
+  // `cd shots && dermis render shot.json` with render.output "out/f.####.exr": the folder
+  // "out" (relative, no parent) is made beside the shot. It was refused as "cannot create
+  // folder out".
+  fs::path d = scratch("here");
+  std::ofstream(d / "shot.json") << R"({"version": 1,
+    "render": {"resolution": [16, 9], "spp": 1, "output": "out/f.####.exr"},
+    "camera": {"fov": 40, "look_at": {"eye": [0, 1, 4], "target": [0, 0, 0]}},
+    "lights": [{"type": "environment", "intensity": 1}],
+    "materials": {"m": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+    "objects": [{"name": "floor", "mesh": ")" +
+                              (fs::absolute(src()) / "examples/01_demo/meshes/floor.obj").string() +
+                              R"(", "material": "m"}]})";
+  const std::string cmd = "cd " + d.string() + " && " + fs::absolute(bin()).string() +
+                          " render shot.json --quiet --no-preview >out.txt 2>err.txt </dev/null";
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 0) << slurp(d / "err.txt");
+  EXPECT_TRUE(fs::exists(d / "out" / "f.0001.exr")) << slurp(d / "err.txt");
+  fs::remove_all(d);
+}
+
 TEST(Cli, ThreadCountDoesNotChangePixels) {
   fs::path a = scratch("t1"), b = scratch("t2");
   ASSERT_EQ(run(small_render(a, "--threads 1")).code, 0);
