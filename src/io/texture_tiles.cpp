@@ -313,31 +313,48 @@ bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t
   float wx[4], wy[4], dwx[4], dwy[4];
   bspline(x - fx0, wx, dwx);
   bspline(y - fy0, wy, dwy);
-  const void* p[16] = {};
-  size_t at[16] = {};
   const size_t nch = size_t(f.channels);
   if (ix >= 0 && iy >= 0 && ix + 3 < L.width && iy + 3 < L.height && (ix & (L.tile_width - 1)) + 3 < L.tile_width &&
       (iy & (L.tile_height - 1)) + 3 < L.tile_height) {
+    // The common case: all 16 texels in one tile, summed row by row (separably).
     int x0 = 0, y0 = 0;
     const void* q = memo.tile(f, 0, ix, iy, x0, y0, error);
     if (!q) return failed(n, out, dds, ddt);
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 4; ++i) {
-        p[j * 4 + i] = q;
-        at[j * 4 + i] = (size_t(iy + j - y0) * size_t(L.tile_width) + size_t(ix + i - x0)) * nch;
+    const int nc = std::min(n, f.channels);
+    const size_t row = size_t(L.tile_width) * nch, first = (size_t(iy - y0) * size_t(L.tile_width) + size_t(ix - x0)) * nch;
+    float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
+    with_format(f.format, [&](auto F) {
+      for (int j = 0; j < 4; ++j) {
+        const size_t r = first + size_t(j) * row;
+        float sum[4] = {0, 0, 0, 0}, dsum = 0;
+        for (int i = 0; i < 4; ++i) {
+          const size_t at_i = r + size_t(i) * nch;
+          const float t0 = texel(q, F.value, at_i);
+          sum[0] += wx[i] * t0;
+          dsum += dwx[i] * t0;
+          for (int c = 1; c < nc; ++c) sum[c] += wx[i] * texel(q, F.value, at_i + size_t(c));
+        }
+        for (int c = 0; c < nc; ++c) v[c] += wy[j] * sum[c];
+        dx += wy[j] * dsum;
+        dy += dwy[j] * sum[0];
       }
-  } else {
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 4; ++i) {
-        int X = ix + i, Y = iy + j;
-        if (!wrap(swrap, X, L.width) || !wrap(twrap, Y, L.height)) continue;
-        int x0 = 0, y0 = 0;
-        const void* q = memo.tile(f, 0, X, Y, x0, y0, error);
-        if (!q) return failed(n, out, dds, ddt);
-        p[j * 4 + i] = q;
-        at[j * 4 + i] = (size_t(Y - y0) * size_t(L.tile_width) + size_t(X - x0)) * nch;
-      }
+    });
+    finish(f, n, v, float(L.width) * dx, float(L.height) * dy, out, dds, ddt);
+    return true;
   }
+  // Across tiles or edges: each texel through its own tile and the wraps.
+  const void* p[16] = {};
+  size_t at[16] = {};
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      int X = ix + i, Y = iy + j;
+      if (!wrap(swrap, X, L.width) || !wrap(twrap, Y, L.height)) continue;
+      int x0 = 0, y0 = 0;
+      const void* q = memo.tile(f, 0, X, Y, x0, y0, error);
+      if (!q) return failed(n, out, dds, ddt);
+      p[j * 4 + i] = q;
+      at[j * 4 + i] = (size_t(Y - y0) * size_t(L.tile_width) + size_t(X - x0)) * nch;
+    }
   const int nc = std::min(n, f.channels);
   float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
   with_format(f.format, [&](auto F) { cubic_sum<F.value>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy); });
