@@ -397,6 +397,39 @@ TEST(TextureSystem, FineLookupsKeepALinearRampAndAverageACheckerboard) {
     }
 }
 
+TEST(TextureSystem, EdgeTilesOfAnImageNotAMultipleOfTheTileSize) {
+  // 100 x 70 texels in 64 x 64 tiles: the last column and row of tiles are partly outside
+  // the image. Lookups there (read from the tiles directly) equal OIIO's: magnified ones
+  // exactly as its smart bicubic, round one-texel footprints as its one-level bilinear.
+  TempDir dir;
+  const std::string tx = dir / "edges.tx";
+  write_tx(tx, 100, 70, 3, pattern(100, 70));
+  TextureSystem sys(options(dir));
+  OIIO::TextureSystem* ref = OIIO::TextureSystem::create(false);
+  for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black}) {
+    auto tex = sys.open(image(tx, "", w));
+    for (Vec2 uv : std::vector<Vec2>{{0.97f, 0.5f}, {0.7f, 0.03f}, {0.99f, 0.02f}, {0.655f, 0.09f}, {0.2f, 0.8f}})
+      for (TextureFilter f : {TextureFilter::fine, TextureFilter::coarse}) {
+        const float k = f == TextureFilter::fine ? 0.0f : 0.5f;
+        TextureContext c{uv, {k / 100, 0}, {0, k / 70}, f};
+        OIIO::TextureOpt opt;
+        opt.swrap = opt.twrap = oiio_wrap(w);
+        if (f == TextureFilter::coarse) {
+          opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+          opt.mipmode = OIIO::TextureOpt::MipModeOneLevel;
+        }
+        float want[3];
+        ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, uv.x, 1 - uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x,
+                                 -c.duvdy.y, 3, want));
+        const Rgb got = tex->rgb(c);
+        for (int ch = 0; ch < 3; ++ch)
+          EXPECT_NEAR(got[ch], want[ch], 1e-6f) << int(w) << " " << uv.x << "," << uv.y << " filter " << int(f);
+      }
+  }
+  OIIO::TextureSystem::destroy(ref);
+  EXPECT_EQ(sys.stats().oiio_filtered, 0);
+}
+
 TEST(TextureSystem, AFileTheTilePathCannotReadIsFilteredByOpenImageIO) {
   TempDir dir;
   // Tiles of 48 x 48 texels (not a power of two): used directly (tiled, MIP-mapped, in the
