@@ -262,7 +262,8 @@ bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float 
   const float w = std::sqrt(std::max(ax * ax + ay * ay, bx * bx + by * by));
   int level = 0;
   const int last = int(f.levels.size()) - 1;
-  while (level < last && !(w * f.levels[size_t(level)].scale <= 1.0f)) ++level;
+  // A NaN width (a degenerate footprint) stays at the finest level, as `filtered` does.
+  while (level < last && w * f.levels[size_t(level)].scale > 1.0f) ++level;
   float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
   if (!probe(f, memo, swrap, twrap, level, s, t, std::min(n, f.channels), v, dvds, dvdt, error))
     return failed(n, out, dds, ddt);
@@ -364,6 +365,12 @@ bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t
 
 bool filtered(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
               float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error) {
+  // why: a degenerate footprint (NaN or infinite derivatives) would place the probes at
+  // NaN; it reads as a point, and one longer than a million repeats of the texture as that.
+  auto sane = [](float& d) { d = std::isfinite(d) ? std::clamp(d, -1e6f, 1e6f) : 0.0f; };
+  if (!(std::isfinite(dsdx) && std::isfinite(dtdx) && std::isfinite(dsdy) && std::isfinite(dtdy)))
+    dsdx = dtdx = dsdy = dtdy = 0;
+  sane(dsdx), sane(dtdx), sane(dsdy), sane(dtdy);
   const Level& L0 = f.levels[0];
   const float w0 = float(L0.width), h0 = float(L0.height);
   const float ax = dsdx * w0, ay = dtdx * h0, bx = dsdy * w0, by = dtdy * h0;

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <thread>
 
 #include "src/core/error.h"
@@ -329,6 +330,15 @@ TEST(TextureSystem, FineLookupsFilterAlongTheFootprintAsDocumented) {
       }
   }
   EXPECT_EQ(sys.stats().lookup_errors, 0u);
+  // A degenerate footprint reads as a point (one bilinear probe of the finest level, as a
+  // footprint under a texel does); a huge one stays finite.
+  auto tex = sys.open(image(tx));
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const Rgb point = tex->rgb({{0.3f, 0.6f}, {0.3f / 64, 0}, {0, 0.3f / 48}});
+  EXPECT_EQ(tex->rgb({{0.3f, 0.6f}, {nan, 0}, {0, 0.3f / 48}}).g, point.g);  // one bilinear probe
+  EXPECT_TRUE(std::isfinite(tex->rgb({{0.3f, 0.6f}, {inf, 1e30f}, {0, 0.01f}}).g));
+  EXPECT_TRUE(std::isfinite(tex->rgb({{0.3f, 0.6f}, {1e30f, 0}, {0, 1e30f}}).g));
+  EXPECT_TRUE(std::isfinite(point.g));
 }
 
 TEST(TextureSystem, FineLookupsKeepALinearRampAndAverageACheckerboard) {
