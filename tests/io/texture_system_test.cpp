@@ -339,6 +339,9 @@ TEST(TextureSystem, FineLookupsFilterAlongTheFootprintAsDocumented) {
   EXPECT_TRUE(std::isfinite(tex->rgb({{0.3f, 0.6f}, {inf, 1e30f}, {0, 0.01f}}).g));
   EXPECT_TRUE(std::isfinite(tex->rgb({{0.3f, 0.6f}, {1e30f, 0}, {0, 1e30f}}).g));
   EXPECT_TRUE(std::isfinite(point.g));
+  // The coarse kernel too: the finest level, as a zero footprint.
+  EXPECT_EQ(tex->rgb({{0.3f, 0.6f}, {nan, 0}, {0, nan}, TextureFilter::coarse}).g,
+            tex->rgb({{0.3f, 0.6f}, {0, 0}, {0, 0}, TextureFilter::coarse}).g);
 }
 
 TEST(TextureSystem, FineLookupsKeepALinearRampAndAverageACheckerboard) {
