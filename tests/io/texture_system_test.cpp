@@ -109,6 +109,23 @@ OIIO::TextureOpt::Wrap oiio_wrap(TextureWrap w) {
   }
 }
 
+/// OpenImageIO's own lookup of `c` in `tx` with `opt` (the documented mapping: s = u,
+/// t = 1 - v, dt = -dv), by an independent system `ref`; its wrap is `w`'s. With `coarse`,
+/// OIIO's one-level bilinear.
+Rgb oiio_lookup(OIIO::TextureSystem* ref, const std::string& tx, TextureWrap w, const TextureContext& c,
+                bool coarse = false) {
+  OIIO::TextureOpt opt;
+  opt.swrap = opt.twrap = oiio_wrap(w);
+  if (coarse) {
+    opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+    opt.mipmode = OIIO::TextureOpt::MipModeOneLevel;
+  }
+  float v[3] = {0, 0, 0};
+  EXPECT_TRUE(ref->texture(OIIO::ustring(tx), opt, c.uv.x, 1 - c.uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x, -c.duvdy.y,
+                           3, v));
+  return {v[0], v[1], v[2]};
+}
+
 TEST(TextureSystem, MagnifiedLookupsEqualOiioCalledDirectly) {
   TempDir dir;
   const std::string tx = dir / "pattern.tx";
@@ -128,16 +145,9 @@ TEST(TextureSystem, MagnifiedLookupsEqualOiioCalledDirectly) {
   for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black, TextureWrap::Mirror}) {
     auto tex = sys.open(image(tx, "", w));
     for (TextureContext c : contexts) {
-      OIIO::TextureOpt opt;
-      opt.swrap = opt.twrap = oiio_wrap(w);
-      float want[3];
-      ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, c.uv.x, 1 - c.uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x,
-                               -c.duvdy.y, 3, want));
-      Rgb got = tex->rgb(c);
-      EXPECT_NEAR(got.r, want[0], 1e-6f) << int(w) << " at " << c.uv.x << "," << c.uv.y;
-      EXPECT_NEAR(got.g, want[1], 1e-6f);
-      EXPECT_NEAR(got.b, want[2], 1e-6f);
-      EXPECT_NEAR(tex->scalar(c), want[0], 1e-6f);
+      const Rgb want = oiio_lookup(ref, tx, w, c), got = tex->rgb(c);
+      for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(got[ch], want[ch], 1e-6f) << int(w) << " at " << c.uv.x << "," << c.uv.y;
+      EXPECT_NEAR(tex->scalar(c), want.r, 1e-6f);
     }
   }
   OIIO::TextureSystem::destroy(ref);
@@ -235,17 +245,9 @@ TEST(TextureSystem, CoarseLookupsAreOneBilinearProbeOfOneLevel) {
       // same level and the same texels.
       for (float k : {0.0f, 0.5f, 1.3f, 2.5f, 5.0f, 11.0f, 20.0f}) {
         TextureContext c{uv, {k / 64, 0}, {0, k / 48}, TextureFilter::coarse};
-        OIIO::TextureOpt opt;
-        opt.swrap = opt.twrap = oiio_wrap(w);
-        opt.interpmode = OIIO::TextureOpt::InterpBilinear;
-        opt.mipmode = OIIO::TextureOpt::MipModeOneLevel;
-        float want[3];
-        ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, uv.x, 1 - uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x,
-                                 -c.duvdy.y, 3, want));
-        const Rgb got = tex->rgb(c);
-        EXPECT_NEAR(got.r, want[0], 1e-6f) << int(w) << " " << uv.x << "," << uv.y << " k " << k;
-        EXPECT_NEAR(got.g, want[1], 1e-6f);
-        EXPECT_NEAR(got.b, want[2], 1e-6f);
+        const Rgb want = oiio_lookup(ref, tx, w, c, true), got = tex->rgb(c);
+        for (int ch = 0; ch < 3; ++ch)
+          EXPECT_NEAR(got[ch], want[ch], 1e-6f) << int(w) << " " << uv.x << "," << uv.y << " k " << k;
         ++round;
       }
       // Any footprint (stretched, skewed): the reference bilinear at the documented level.
@@ -425,16 +427,7 @@ TEST(TextureSystem, EdgeTilesOfAnImageNotAMultipleOfTheTileSize) {
       for (TextureFilter f : {TextureFilter::fine, TextureFilter::coarse}) {
         const float k = f == TextureFilter::fine ? 0.0f : 0.5f;
         TextureContext c{uv, {k / 100, 0}, {0, k / 70}, f};
-        OIIO::TextureOpt opt;
-        opt.swrap = opt.twrap = oiio_wrap(w);
-        if (f == TextureFilter::coarse) {
-          opt.interpmode = OIIO::TextureOpt::InterpBilinear;
-          opt.mipmode = OIIO::TextureOpt::MipModeOneLevel;
-        }
-        float want[3];
-        ASSERT_TRUE(ref->texture(OIIO::ustring(tx), opt, uv.x, 1 - uv.y, c.duvdx.x, -c.duvdx.y, c.duvdy.x,
-                                 -c.duvdy.y, 3, want));
-        const Rgb got = tex->rgb(c);
+        const Rgb want = oiio_lookup(ref, tx, w, c, f == TextureFilter::coarse), got = tex->rgb(c);
         for (int ch = 0; ch < 3; ++ch)
           EXPECT_NEAR(got[ch], want[ch], 1e-6f) << int(w) << " " << uv.x << "," << uv.y << " filter " << int(f);
       }
