@@ -245,11 +245,13 @@ struct TextureSystem::Impl : std::enable_shared_from_this<TextureSystem::Impl> {
     if (ts) OIIO::TextureSystem::destroy(ts);
   }
 
-  /// The calling thread's memo, made on first use (under the mutex).
+  /// The calling thread's memo, made on first use (under the mutex), and adopted by this
+  /// thread (whose id may be a dead thread's: its OpenImageIO per-thread record is gone).
   texture_tiles::Memo* memo_of_this_thread() {
     std::lock_guard<std::mutex> lock(mutex);
     auto& m = memos[std::this_thread::get_id()];
     if (!m) m = std::make_unique<texture_tiles::Memo>(ic);
+    m->adopt();
     return m.get();
   }
 

@@ -50,13 +50,17 @@ struct File {
 /// the caller then keeps OpenImageIO's own filter for it, and `why` says what it found.
 bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out, std::string& why);
 
-/// The tiles one thread keeps pinned (ImageCache::get_tile) for its coarse lookups: a
-/// small direct-mapped table, a tile released when another takes its slot and all of
-/// them when the memo is destroyed (which its system does before destroying the cache).
-/// Never shared between threads.
+/// The tiles one thread keeps pinned (ImageCache::get_tile) for its lookups: a small
+/// direct-mapped table, a tile released when another takes its slot and all of them when
+/// the memo is destroyed (which its system does before destroying the cache). Used by one
+/// thread at a time: a system keys its memos by thread id, and a thread that starts later
+/// with a dead one's id takes over its memo after `adopt` (the pinned tiles belong to the
+/// cache, not to a thread; OpenImageIO's per-thread record does, and dies with its thread).
 class Memo {
  public:
   explicit Memo(OIIO::ImageCache* ic);
+  /// Makes the calling thread the memo's user (its ImageCache::Perthread for the reads).
+  void adopt() { pt_ = ic_->get_perthread_info(); }
   ~Memo();
   Memo(const Memo&) = delete;
   Memo& operator=(const Memo&) = delete;

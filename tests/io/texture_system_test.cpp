@@ -742,6 +742,35 @@ TEST(TextureSystem, CountsLookupsFromEveryThread) {
   EXPECT_GT(s.bytes_read, 0);
 }
 
+TEST(TextureSystem, ThreadsThatComeAndGoReadTheSameTexels) {
+  // Short-lived threads one after another (whose ids the system recycles) each read the
+  // texture through their own tiles; every value equals the main thread's, and the cache
+  // is left consistent (a thread's memo outlives the thread, its OpenImageIO per-thread
+  // record does not).
+  TempDir dir;
+  write_tx(dir / "p.tx", 200, 130, 3, pattern(200, 130));
+  TextureSystem sys(options(dir));
+  auto tex = sys.open(image(dir / "p.tx"));
+  std::vector<TextureContext> contexts;
+  for (int i = 0; i < 64; ++i)
+    contexts.push_back({{float(i % 8) / 8 + 0.03f, float(i / 8) / 8 + 0.05f},
+                        {0.002f * float(i % 5), 0},
+                        {0, 0.003f * float(i % 3)},
+                        i % 2 ? TextureFilter::coarse : TextureFilter::fine});
+  std::vector<Rgb> want;
+  for (const TextureContext& c : contexts) want.push_back(tex->rgb(c));
+  int mismatches = 0;
+  for (int round = 0; round < 24; ++round)
+    std::thread([&] {
+      for (size_t k = 0; k < contexts.size(); ++k) {
+        const Rgb got = tex->rgb(contexts[k]);
+        mismatches += got.r != want[k].r || got.g != want[k].g || got.b != want[k].b ? 1 : 0;
+      }
+    }).join();
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(sys.stats().lookup_errors, 0u);
+}
+
 TEST(TextureSystem, DefaultCacheFolder) {
   {
     test::EnvGuard a("DERMIS_TEXTURE_CACHE", std::string("/some/where"));
