@@ -57,6 +57,17 @@ inline bool wrap(Wrap m, int& c, int w) {
   return false;
 }
 
+/// True when the k x k texels from (ix, iy) lie inside the level and in one of its tiles.
+inline bool in_one_tile(const Level& L, int ix, int iy, int k) {
+  return ix >= 0 && iy >= 0 && ix + k - 1 < L.width && iy + k - 1 < L.height &&
+         (ix & (L.tile_width - 1)) + k - 1 < L.tile_width && (iy & (L.tile_height - 1)) + k - 1 < L.tile_height;
+}
+
+/// Where texel (x, y) of a level starts in the texels of its tile (origin x0, y0).
+inline size_t texel_index(const Level& L, size_t channels, int x, int y, int x0, int y0) {
+  return (size_t(y - y0) * size_t(L.tile_width) + size_t(x - x0)) * channels;
+}
+
 }  // namespace
 
 bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out, std::string& why) {
@@ -191,9 +202,24 @@ void blend(const void* const p[4], const size_t at[4], int nc, float fx, float f
   dy = wx0 * (t[2][0] - t[0][0]) + fx * (t[3][0] - t[1][0]);
 }
 
-}  // namespace
-
-namespace {
+/// The k x k texels of `level` from (ix, iy) through the wraps, each from its own tile:
+/// texel (i, j) at p[j k + i] + at[j k + i], p null where the wrap is black. False (and
+/// `error` set) when a tile cannot be read.
+bool gather(const File& f, Memo& memo, Wrap swrap, Wrap twrap, int level, int ix, int iy, int k, const void** p,
+            size_t* at, std::string& error) {
+  const Level& L = f.levels[size_t(level)];
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < k; ++i) {
+      int x = ix + i, y = iy + j;
+      if (!wrap(swrap, x, L.width) || !wrap(twrap, y, L.height)) continue;
+      int x0 = 0, y0 = 0;
+      const void* q = memo.tile(f, level, x, y, x0, y0, error);
+      if (!q) return false;
+      p[j * k + i] = q;
+      at[j * k + i] = texel_index(L, size_t(f.channels), x, y, x0, y0);
+    }
+  return true;
+}
 
 /// One bilinear probe of `level` at (s, t): the first `nc` channels into `v` and the first
 /// channel's derivatives in s and t. False (and `error` set) when a tile cannot be read.
@@ -209,25 +235,17 @@ bool probe(const File& f, Memo& memo, Wrap swrap, Wrap twrap, int level, float s
   const void* p[4] = {nullptr, nullptr, nullptr, nullptr};
   size_t at[4] = {0, 0, 0, 0};
   const size_t nch = size_t(f.channels);
-  if (ix >= 0 && iy >= 0 && ix + 1 < L.width && iy + 1 < L.height && (ix & (L.tile_width - 1)) + 1 < L.tile_width &&
-      (iy & (L.tile_height - 1)) + 1 < L.tile_height) {
+  if (in_one_tile(L, ix, iy, 2)) {
     // The common case: all four texels inside the level and in one tile (no wrap).
     int x0 = 0, y0 = 0;
     const void* q = memo.tile(f, level, ix, iy, x0, y0, error);
     if (!q) return false;
     const size_t row = size_t(L.tile_width) * nch;
-    at[0] = (size_t(iy - y0) * size_t(L.tile_width) + size_t(ix - x0)) * nch;
+    at[0] = texel_index(L, nch, ix, iy, x0, y0);
     at[1] = at[0] + nch, at[2] = at[0] + row, at[3] = at[2] + nch;
     p[0] = p[1] = p[2] = p[3] = q;
-  } else {
-    for (int k = 0; k < 4; ++k) {
-      int X = ix + (k & 1), Y = iy + (k >> 1);
-      if (!wrap(swrap, X, L.width) || !wrap(twrap, Y, L.height)) continue;
-      int x0 = 0, y0 = 0;
-      p[k] = memo.tile(f, level, X, Y, x0, y0, error);
-      if (!p[k]) return false;
-      at[k] = (size_t(Y - y0) * size_t(L.tile_width) + size_t(X - x0)) * nch;
-    }
+  } else if (!gather(f, memo, swrap, twrap, level, ix, iy, 2, p, at, error)) {
+    return false;
   }
   float dx = 0, dy = 0;
   with_format(f.format, [&](auto F) { blend<F.value>(p, at, nc, fx, fy, v, dx, dy); });
@@ -315,14 +333,13 @@ bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t
   bspline(x - fx0, wx, dwx);
   bspline(y - fy0, wy, dwy);
   const size_t nch = size_t(f.channels);
-  if (ix >= 0 && iy >= 0 && ix + 3 < L.width && iy + 3 < L.height && (ix & (L.tile_width - 1)) + 3 < L.tile_width &&
-      (iy & (L.tile_height - 1)) + 3 < L.tile_height) {
+  if (in_one_tile(L, ix, iy, 4)) {
     // The common case: all 16 texels in one tile, summed row by row (separably).
     int x0 = 0, y0 = 0;
     const void* q = memo.tile(f, 0, ix, iy, x0, y0, error);
     if (!q) return failed(n, out, dds, ddt);
     const int nc = std::min(n, f.channels);
-    const size_t row = size_t(L.tile_width) * nch, first = (size_t(iy - y0) * size_t(L.tile_width) + size_t(ix - x0)) * nch;
+    const size_t row = size_t(L.tile_width) * nch, first = texel_index(L, nch, ix, iy, x0, y0);
     float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
     with_format(f.format, [&](auto F) {
       for (int j = 0; j < 4; ++j) {
@@ -346,16 +363,7 @@ bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t
   // Across tiles or edges: each texel through its own tile and the wraps.
   const void* p[16] = {};
   size_t at[16] = {};
-  for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < 4; ++i) {
-      int X = ix + i, Y = iy + j;
-      if (!wrap(swrap, X, L.width) || !wrap(twrap, Y, L.height)) continue;
-      int x0 = 0, y0 = 0;
-      const void* q = memo.tile(f, 0, X, Y, x0, y0, error);
-      if (!q) return failed(n, out, dds, ddt);
-      p[j * 4 + i] = q;
-      at[j * 4 + i] = (size_t(Y - y0) * size_t(L.tile_width) + size_t(X - x0)) * nch;
-    }
+  if (!gather(f, memo, swrap, twrap, 0, ix, iy, 4, p, at, error)) return failed(n, out, dds, ddt);
   const int nc = std::min(n, f.channels);
   float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
   with_format(f.format, [&](auto F) { cubic_sum<F.value>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy); });
