@@ -226,7 +226,7 @@ struct TextureSystem::Impl : std::enable_shared_from_this<TextureSystem::Impl> {
   const uint64_t id = next_system_id();
   TextureSystemOptions options;
   OIIO::TextureSystem* ts = nullptr;
-  OIIO::ImageCache* ic = nullptr;  ///< ts's own cache, read directly by the coarse lookups
+  OIIO::ImageCache* ic = nullptr;  ///< ts's own cache, whose tiles the lookups read directly
   OCIO::ConstConfigRcPtr config;
   std::string working;  ///< canonical name of the working space
   LookupCounter lookups;
@@ -236,7 +236,7 @@ struct TextureSystem::Impl : std::enable_shared_from_this<TextureSystem::Impl> {
   std::map<std::string, std::shared_ptr<const Texture>> opened;
   std::map<std::string, std::string> resolved;  ///< (file, conversion) -> file the TS reads
   TextureStats counts;
-  uint32_t next_file_id = 0;  ///< ids of the files described for the coarse lookups
+  uint32_t next_file_id = 0;  ///< ids of the files described for texture_tiles
   /// Each thread's pinned tiles (texture_tiles::Memo), released before the cache goes.
   std::map<std::thread::id, std::unique_ptr<texture_tiles::Memo>> memos;
 
@@ -392,7 +392,7 @@ class OiioTexture final : public Texture {
   std::shared_ptr<TextureSystem::Impl> sys_;
   std::vector<OIIO::TextureSystem::TextureHandle*> tiles_;  ///< [0] or the UDIM table (10 per row)
   std::vector<std::array<float, 2>> sizes_;                 ///< each tile's finest level, texels
-  std::vector<texture_tiles::File> files_;  ///< each tile as the coarse lookups read it (no handle: through ts)
+  std::vector<texture_tiles::File> files_;  ///< each tile as texture_tiles reads it (no handle: through ts)
   bool udim_;
   texture_tiles::Wrap wrap_;
   int rows_;

@@ -8,7 +8,7 @@
 /// ImageCache, so the cache's memory bound, its statistics and its file handling stay
 /// OpenImageIO's.
 ///
-/// Two kernels (documented in shading/material/texture.h and docs/scene-format.md):
+/// Three kernels (documented in shading/material/texture.h and docs/scene-format.md):
 /// - `bilinear`, TextureFilter::coarse (a probe hit's entry albedo and bumped normal, the
 ///   shading of later bounces): the level is the finest whose texels are at least as wide
 ///   as the footprint's larger axis (the coarser of the two levels around it: OpenImageIO's
