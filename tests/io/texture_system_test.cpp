@@ -126,13 +126,42 @@ Rgb oiio_lookup(OIIO::TextureSystem* ref, const std::string& tx, TextureWrap w, 
   return {v[0], v[1], v[2]};
 }
 
-TEST(TextureSystem, MagnifiedLookupsEqualOiioCalledDirectly) {
+/// Every MIP level of a three-channel file, as float texels (row 0 at the top).
+void read_levels(const std::string& tx, std::vector<std::vector<float>>& levels,
+                 std::vector<std::array<int, 2>>& sizes) {
+  auto in = OIIO::ImageInput::open(tx);
+  ASSERT_TRUE(in);
+  for (int l = 0; in->seek_subimage(0, l); ++l) {
+    const OIIO::ImageSpec& sp = in->spec();
+    sizes.push_back({sp.width, sp.height});
+    levels.emplace_back(size_t(sp.width) * sp.height * 3);
+    ASSERT_TRUE(in->read_image(0, l, 0, 3, OIIO::TypeDesc::FLOAT, levels.back().data()));
+  }
+}
+
+/// The pattern (w x h texels) as a .tx in a temporary folder, its MIP levels' texels, the
+/// system under test, and an independent OIIO system to compare with (the documented
+/// mapping: s = u, t = 1 - v, dt = -dv; oiio_lookup).
+struct PatternTexture {
   TempDir dir;
-  const std::string tx = dir / "pattern.tx";
-  write_tx(tx, 64, 48, 3, pattern(64, 48));
-  TextureSystem sys(options(dir));
-  // An independent OIIO system with the documented mapping: s = u, t = 1 - v, dt = -dv.
+  std::string tx;
+  TextureSystem sys{options(dir)};
   OIIO::TextureSystem* ref = OIIO::TextureSystem::create(false);
+  std::vector<std::vector<float>> levels;
+  std::vector<std::array<int, 2>> sizes;
+  explicit PatternTexture(int w = 64, int h = 48, const std::string& name = "pattern.tx") : tx(dir / name) {
+    write_tx(tx, w, h, 3, pattern(w, h));
+    read_levels(tx, levels, sizes);
+  }
+  ~PatternTexture() { OIIO::TextureSystem::destroy(ref); }
+  PatternTexture(const PatternTexture&) = delete;
+  PatternTexture& operator=(const PatternTexture&) = delete;
+};
+
+TEST(TextureSystem, MagnifiedLookupsEqualOiioCalledDirectly) {
+  PatternTexture pt;
+  const std::string& tx = pt.tx;
+  TextureSystem& sys = pt.sys;
   // The documented fine filter (shading/material/texture.h, docs/scene-format.md): where
   // the footprint is narrower than a quarter texel (64 x 48 here), OIIO's defaults (smart
   // bicubic); elsewhere Dermis's own filter (FineLookups* below).
@@ -145,29 +174,15 @@ TEST(TextureSystem, MagnifiedLookupsEqualOiioCalledDirectly) {
   for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black, TextureWrap::Mirror}) {
     auto tex = sys.open(image(tx, "", w));
     for (TextureContext c : contexts) {
-      const Rgb want = oiio_lookup(ref, tx, w, c), got = tex->rgb(c);
+      const Rgb want = oiio_lookup(pt.ref, tx, w, c), got = tex->rgb(c);
       for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(got[ch], want[ch], 1e-6f) << int(w) << " at " << c.uv.x << "," << c.uv.y;
       EXPECT_NEAR(tex->scalar(c), want.r, 1e-6f);
     }
   }
-  OIIO::TextureSystem::destroy(ref);
   TextureStats s = sys.stats();
   EXPECT_EQ(s.direct, 1);  // a .tx in the working space is used as it is
   EXPECT_EQ(s.converted, 0);
   EXPECT_EQ(s.oiio_filtered, 0);  // its tiles are read directly
-}
-
-/// Every MIP level of a three-channel file, as float texels (row 0 at the top).
-void read_levels(const std::string& tx, std::vector<std::vector<float>>& levels,
-                 std::vector<std::array<int, 2>>& sizes) {
-  auto in = OIIO::ImageInput::open(tx);
-  ASSERT_TRUE(in);
-  for (int l = 0; in->seek_subimage(0, l); ++l) {
-    const OIIO::ImageSpec& sp = in->spec();
-    sizes.push_back({sp.width, sp.height});
-    levels.emplace_back(size_t(sp.width) * sp.height * 3);
-    ASSERT_TRUE(in->read_image(0, l, 0, 3, OIIO::TypeDesc::FLOAT, levels.back().data()));
-  }
 }
 
 /// Bilinear at texel centres of one level's texels (`px`: w x h x 3, row 0 at the top) with
@@ -203,22 +218,9 @@ float bilinear_reference(const std::vector<float>& px, int w, int h, TextureWrap
   return v;
 }
 
-/// The 64 x 48 pattern as a .tx in a temporary folder, with its MIP levels' texels.
-struct PatternTexture {
-  TempDir dir;
-  std::string tx = dir / "pattern.tx";
-  std::vector<std::vector<float>> levels;
-  std::vector<std::array<int, 2>> sizes;
-  PatternTexture() {
-    write_tx(tx, 64, 48, 3, pattern(64, 48));
-    read_levels(tx, levels, sizes);
-  }
-};
-
 TEST(TextureSystem, CoarseLookupsAreOneBilinearProbeOfOneLevel) {
   PatternTexture pt;
   const std::string& tx = pt.tx;
-  TextureSystem sys(options(pt.dir));
   const auto& levels = pt.levels;
   const auto& sizes = pt.sizes;
   ASSERT_EQ(sizes.size(), 7u);  // 64x48 down to 1x1
@@ -233,19 +235,18 @@ TEST(TextureSystem, CoarseLookupsAreOneBilinearProbeOfOneLevel) {
       ++l;
     return l;
   };
-  OIIO::TextureSystem* ref = OIIO::TextureSystem::create(false);
   const std::vector<Vec2> points = {{0.3f, 0.6f}, {0.71f, 0.2f}, {0.5f, 0.5f}, {0.02f, 0.97f}, {1.37f, -0.4f}};
   int round = 0, levels_seen = 0;
   std::vector<bool> seen(sizes.size(), false);
   for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black, TextureWrap::Mirror}) {
-    auto tex = sys.open(image(tx, "", w));
+    auto tex = pt.sys.open(image(tx, "", w));
     for (Vec2 uv : points) {
       // Round footprints of 0 to 20 texels (not wider than the whole texture, where OIIO
       // departs from its coarsest level): OIIO's own MipModeOneLevel bilinear picks the
       // same level and the same texels.
       for (float k : {0.0f, 0.5f, 1.3f, 2.5f, 5.0f, 11.0f, 20.0f}) {
         TextureContext c{uv, {k / 64, 0}, {0, k / 48}, TextureFilter::coarse};
-        const Rgb want = oiio_lookup(ref, tx, w, c, true), got = tex->rgb(c);
+        const Rgb want = oiio_lookup(pt.ref, tx, w, c, true), got = tex->rgb(c);
         for (int ch = 0; ch < 3; ++ch)
           EXPECT_NEAR(got[ch], want[ch], 1e-6f) << int(w) << " " << uv.x << "," << uv.y << " k " << k;
         ++round;
@@ -269,8 +270,7 @@ TEST(TextureSystem, CoarseLookupsAreOneBilinearProbeOfOneLevel) {
   for (bool b : seen) levels_seen += b ? 1 : 0;
   EXPECT_GE(levels_seen, 4);
   EXPECT_EQ(round, 4 * 5 * 7);
-  OIIO::TextureSystem::destroy(ref);
-  EXPECT_EQ(sys.stats().lookup_errors, 0u);
+  EXPECT_EQ(pt.sys.stats().lookup_errors, 0u);
 }
 
 
@@ -307,7 +307,7 @@ float fine_reference(const std::vector<std::vector<float>>& levels, const std::v
 TEST(TextureSystem, FineLookupsFilterAlongTheFootprintAsDocumented) {
   PatternTexture pt;
   const std::string& tx = pt.tx;
-  TextureSystem sys(options(pt.dir));
+  TextureSystem& sys = pt.sys;
   const auto& levels = pt.levels;
   const auto& sizes = pt.sizes;
   const std::vector<std::pair<Vec2, Vec2>> footprints = {
@@ -416,24 +416,20 @@ TEST(TextureSystem, EdgeTilesOfAnImageNotAMultipleOfTheTileSize) {
   // 100 x 70 texels in 64 x 64 tiles: the last column and row of tiles are partly outside
   // the image. Lookups there (read from the tiles directly) equal OIIO's: magnified ones
   // exactly as its smart bicubic, round one-texel footprints as its one-level bilinear.
-  TempDir dir;
-  const std::string tx = dir / "edges.tx";
-  write_tx(tx, 100, 70, 3, pattern(100, 70));
-  TextureSystem sys(options(dir));
-  OIIO::TextureSystem* ref = OIIO::TextureSystem::create(false);
+  PatternTexture pt(100, 70, "edges.tx");
+  const std::string& tx = pt.tx;
   for (TextureWrap w : {TextureWrap::Periodic, TextureWrap::Clamp, TextureWrap::Black}) {
-    auto tex = sys.open(image(tx, "", w));
+    auto tex = pt.sys.open(image(tx, "", w));
     for (Vec2 uv : std::vector<Vec2>{{0.97f, 0.5f}, {0.7f, 0.03f}, {0.99f, 0.02f}, {0.655f, 0.09f}, {0.2f, 0.8f}})
       for (TextureFilter f : {TextureFilter::fine, TextureFilter::coarse}) {
         const float k = f == TextureFilter::fine ? 0.0f : 0.5f;
         TextureContext c{uv, {k / 100, 0}, {0, k / 70}, f};
-        const Rgb want = oiio_lookup(ref, tx, w, c, f == TextureFilter::coarse), got = tex->rgb(c);
+        const Rgb want = oiio_lookup(pt.ref, tx, w, c, f == TextureFilter::coarse), got = tex->rgb(c);
         for (int ch = 0; ch < 3; ++ch)
           EXPECT_NEAR(got[ch], want[ch], 1e-6f) << int(w) << " " << uv.x << "," << uv.y << " filter " << int(f);
       }
   }
-  OIIO::TextureSystem::destroy(ref);
-  EXPECT_EQ(sys.stats().oiio_filtered, 0);
+  EXPECT_EQ(pt.sys.stats().oiio_filtered, 0);
 }
 
 TEST(TextureSystem, AFileTheTilePathCannotReadIsFilteredByOpenImageIO) {
