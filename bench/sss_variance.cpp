@@ -184,14 +184,7 @@ Rgb continuation(const Scenes& sc, Vec3 p, Vec3 ng, Vec3 n_light, Vec3 wi, float
   // sampler prefers a light; on examples/04's large backlight the model's mean came out 15 %
   // high).
   if (light >= 0) return Le * bsdf_strategy_weight(s, p, n_light, pdf, light, wi, t);
-  if (!hit) {
-    Rgb L;
-    for (int li : s.infinite_lights) {
-      Rgb e = s.lights[size_t(li)].Le_infinite(wi);
-      if (!e.is_black()) L += e * bsdf_strategy_weight(s, p, n_light, pdf, li, wi, kInf);
-    }
-    return L;
-  }
+  if (!hit) return infinite_emission_weighted(s, p, n_light, pdf, wi);
   PathResult pr = trace_path(*sc.lamb, ray, sampler);
   return pr.L.is_finite() ? pr.L : Rgb{};
 }

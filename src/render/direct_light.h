@@ -79,6 +79,18 @@ inline float bsdf_strategy_weight(const RenderScene& s, Vec3 p, Vec3 n_light, fl
   return strategy_weight(s.strategy, false, pdf, pick * s.lights[size_t(light)].pdf(p, d, t));
 }
 
+/// The emission of every light at infinity along d, each times the BSDF strategy's weight
+/// (bsdf_strategy_weight) for a direction from p with solid-angle density `pdf`.
+inline Rgb infinite_emission_weighted(const RenderScene& s, Vec3 p, Vec3 n_light, float pdf, Vec3 d) {
+  Rgb L;
+  for (int li : s.infinite_lights) {
+    Rgb Le = s.lights[size_t(li)].Le_infinite(d);
+    if (!Le.is_black())
+      L += Le * bsdf_strategy_weight(s, p, n_light, pdf, li, d, std::numeric_limits<float>::infinity());
+  }
+  return L;
+}
+
 /// The BSDF strategy of next-event estimation traced as a ray of its own: the emission a ray
 /// from sp along wi (world space, sampled with solid-angle density `pdf`) reaches, times its
 /// MIS weight against the light strategy at sp with normal n_light. For a lobe whose
@@ -94,12 +106,7 @@ inline Rgb emission_along(const RenderScene& s, const ShadingPoint& sp, Vec3 n_l
     return s.lights[size_t(hit->light)].radiance() *
            bsdf_strategy_weight(s, sp.p_offset, n_light, pdf, hit->light, wi, hit->t);
   }
-  Rgb L;
-  for (int li : s.infinite_lights) {
-    Rgb Le = s.lights[size_t(li)].Le_infinite(wi);
-    if (!Le.is_black()) L += Le * bsdf_strategy_weight(s, sp.p_offset, n_light, pdf, li, wi, kInf);
-  }
-  return L;
+  return infinite_emission_weighted(s, sp.p_offset, n_light, pdf, wi);
 }
 
 }  // namespace dermis
