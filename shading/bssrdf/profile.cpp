@@ -193,7 +193,7 @@ Lobe Lobe::truncated(float r) const {
 ChannelProfile ChannelProfile::normalized(const LobeList& lobes) {
   ChannelProfile c;
   for (const WeightedLobe& l : lobes)
-    if (l.weight > 0 && std::isfinite(l.weight)) c.lobes.push_back(l);
+    if (keeps_weight(l.weight)) c.lobes.push_back(l);
   c.normalize_weights();
   return c;
 }
@@ -305,7 +305,7 @@ RgbProfile ProfileSpec::build(Rgb albedo, float scale) const {
     // point: no list to copy).
     ChannelProfile& ch = p.channels[c];
     for (const LobeSpec& s : lobes)
-      if (s.weight[c] > 0 && std::isfinite(s.weight[c]))
+      if (ChannelProfile::keeps_weight(s.weight[c]))
         ch.lobes.push_back({make_lobe(s.kind, s.radius[c] * scale, albedo[c], fit), s.weight[c]});
     if (ch.lobes.empty()) {
       p.albedo[c] = 0;

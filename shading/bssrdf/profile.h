@@ -19,6 +19,7 @@
 /// same function and a flat plane returns exactly the albedo.
 
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "src/core/fixed_vector.h"
@@ -114,6 +115,8 @@ struct ChannelProfile {
   static ChannelProfile normalized(const LobeList& lobes);
   /// Divides the weights, all positive and finite, by their sum (at least one lobe).
   void normalize_weights();
+  /// Whether a lobe of this weight is kept in a channel (positive and finite).
+  static bool keeps_weight(float w) { return w > 0 && std::isfinite(w); }
   /// Normalized mixture shape at radius r (1/length^2).
   float eval(float r) const;
   /// Largest lobe radius (length); 0 for an empty channel.
