@@ -124,7 +124,7 @@ float profile_r75(const RgbProfile& profile) {
   for (int c = 0; c < 3; ++c) {
     if (!profile.active(c)) continue;
     const ChannelProfile& ch = profile.channels[c];
-    r75 = std::max(r75, ch.lobes[ch.widest()].lobe.sample_radius(0.75f));
+    r75 = std::max(r75, ch.lobes[ch.widest()].lobe.quantile(0.75f));
   }
   return r75;
 }

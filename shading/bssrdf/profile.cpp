@@ -163,20 +163,27 @@ float Lobe::sample_radius(float u) const {
     case LobeKind::gaussian:
       r = std::sqrt(-2 * double(param_) * std::log1p(-m));
       break;
-    case LobeKind::burley: {
-      // why remembered: a textured albedo rebuilds the profile per shading point and asks for
-      // the same fraction of every Burley lobe (profile_r75: 3/4 of the kept mass, the same
-      // for every d); the inverse (asinh, sinh, log) is then computed once per thread.
-      struct Memo {
-        double m = -1, x = 0;
-      };
-      thread_local Memo memo;
-      if (memo.m != m) memo = {m, burley_inverse_cdf_x(m)};
-      r = double(param_) * memo.x;
+    case LobeKind::burley:
+      r = double(param_) * burley_inverse_cdf_x(m);
       break;
-    }
   }
   return std::clamp(float(r), 0.0f, rmax_);
+}
+
+float Lobe::quantile(float u) const {
+  if (kind_ != LobeKind::burley) return sample_radius(u);
+  // why remembered: a textured albedo rebuilds the profile per shading point and asks for
+  // the same fraction of every Burley lobe (profile_r75: 3/4 of the kept mass, the same for
+  // every d); the inverse (asinh, sinh, log) is then computed once per thread. With one
+  // memo shared with sample_radius, the probes' radii evicted it at every point (3 % of a
+  // textured render, in libm).
+  struct Memo {
+    double m = -1, x = 0;
+  };
+  thread_local Memo memo;
+  const double m = std::clamp(double(u), 0.0, 1.0) * kept_;
+  if (memo.m != m) memo = {m, burley_inverse_cdf_x(m)};
+  return std::clamp(float(double(param_) * memo.x), 0.0f, rmax_);
 }
 
 Lobe Lobe::truncated(float r) const {

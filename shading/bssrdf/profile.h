@@ -79,6 +79,10 @@ class Lobe {
   /// [0, rmax] for the cubic, whose CDF 1 - 5(1-t)^4 + 4(1-t)^5 is a quintic in t = r/Rmax.
   /// Returns a radius in [0, rmax()].
   float sample_radius(float u) const;
+  /// sample_radius(u), remembered per thread for a Burley lobe's last fixed fraction: for a
+  /// quantile asked at every shading point with the same u (profile_r75), where the
+  /// probes' own radii (a new u each) come between two such calls.
+  float quantile(float u) const;
   /// The same lobe cut at radius min(r, rmax()) and renormalized there: a sampling density
   /// for a shading point whose surfaces all lie within r (the probes' disks, see
   /// RgbProfile::truncated). *this when r >= rmax(), when r is not positive and finite, or
