@@ -138,21 +138,48 @@ bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& 
   return true;
 }
 
-Memo::Memo(OIIO::ImageCache* ic) : ic_(ic), pt_(ic->get_perthread_info()) {}
+Memo::Memo(OIIO::ImageCache* ic, size_t budget_bytes)
+    : ic_(ic), pt_(ic->get_perthread_info()), budget_(budget_bytes) {}
 
 Memo::~Memo() {
-  for (Slot& s : slots_)
-    if (s.tile) ic_->release_tile(s.tile);
+  for (Slot& s : slots_) release(s);
 }
+
+void Memo::release(Slot& s) {
+  if (s.tile) ic_->release_tile(s.tile);
+  pinned_ -= s.bytes;
+  s = Slot{};
+}
+
+namespace {
+
+size_t texel_bytes(Format f) {
+  switch (f) {
+    case Format::u8:
+      return 1;
+    case Format::u16:
+    case Format::f16:
+      return 2;
+    case Format::f32:
+      return 4;
+  }
+  return 4;
+}
+
+}  // namespace
 
 const void* Memo::tile(const File& f, int level, int x, int y, int& x0, int& y0, std::string& error) {
   const Level& L = f.levels[size_t(level)];
   const int tx = x >> L.tile_shift_x, ty = y >> L.tile_shift_y;
   const uint64_t key = (uint64_t(f.id) << 43) | (uint64_t(level) << 38) | (uint64_t(tx) << 19) | uint64_t(ty);
-  Slot& s = slots_[(key * 0x9E3779B97F4A7C15ull) >> 59];
+  Slot& s = slots_[(key * 0x9E3779B97F4A7C15ull) >> (64 - kSlotBits)];
   if (s.key != key) {
-    if (s.tile) ic_->release_tile(s.tile);
-    s = Slot{};
+    release(s);
+    const size_t bytes = size_t(L.tile_width) * size_t(L.tile_height) * size_t(f.channels) * texel_bytes(f.format);
+    // why all at once: a direct-mapped table has no order to evict by; a budget passed
+    // empties it, and the tiles it held stay in the cache, unpinned, for the next reads.
+    if (pinned_ + bytes > budget_)
+      for (Slot& o : slots_) release(o);
     OIIO::ImageCache::Tile* t = ic_->get_tile(f.handle, pt_, 0, level, tx * L.tile_width, ty * L.tile_height, 0);
     if (!t) {
       error = ic_->geterror();
@@ -165,6 +192,8 @@ const void* Memo::tile(const File& f, int level, int x, int y, int& x0, int& y0,
     s.key = key;
     s.x0 = tx * L.tile_width;
     s.y0 = ty * L.tile_height;
+    s.bytes = bytes;
+    pinned_ += bytes;
   }
   x0 = s.x0;
   y0 = s.y0;

@@ -50,15 +50,17 @@ struct File {
 /// the caller then keeps OpenImageIO's own filter for it, and `why` says what it found.
 bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out, std::string& why);
 
-/// The tiles one thread keeps pinned (ImageCache::get_tile) for its lookups: a small
-/// direct-mapped table, a tile released when another takes its slot and all of them when
-/// the memo is destroyed (which its system does before destroying the cache). Used by one
+/// The tiles one thread keeps pinned (ImageCache::get_tile) for its lookups: a
+/// direct-mapped table, a tile released when another takes its slot, all of them when the
+/// pinned bytes would pass the memo's budget and when the memo is destroyed (which its
+/// system does before destroying the cache). Used by one
 /// thread at a time: a system keys its memos by thread id, and a thread that starts later
 /// with a dead one's id takes over its memo after `adopt` (the pinned tiles belong to the
 /// cache, not to a thread; OpenImageIO's per-thread record does, and dies with its thread).
 class Memo {
  public:
-  explicit Memo(OIIO::ImageCache* ic);
+  /// `budget_bytes`: the most texel bytes the memo keeps pinned (at least one tile).
+  Memo(OIIO::ImageCache* ic, size_t budget_bytes);
   /// Makes the calling thread the memo's user (its ImageCache::Perthread for the reads).
   void adopt() { pt_ = ic_->get_perthread_info(); }
   ~Memo();
@@ -68,20 +70,29 @@ class Memo {
   /// The texels of the tile holding texel (x, y) of `level` and that tile's origin; null
   /// (and `error` set) when the cache cannot read it.
   const void* tile(const File& f, int level, int x, int y, int& x0, int& y0, std::string& error);
+  /// Texel bytes pinned now.
+  size_t pinned_bytes() const { return pinned_; }
 
  private:
-  // why 32: a painted asset's albedo and bump, four UDIM tiles each, at a probe hit's and
-  // a camera hit's level; the pinned tiles (32 x 24 KiB of 64 x 64 half RGB per thread)
-  // stay small against any cache bound.
-  static constexpr int kSlots = 32;
+  // why 128: a miss costs OpenImageIO's own tile lookup (a hash, a reference count) and
+  // probe hits land anywhere on an asset's tiles; on the painted head (albedo and bump,
+  // 3.5 MiB of 64 x 64 half tiles) 32 slots left albedo + bump at 1.188x a constant
+  // render, 128 at 1.161x, 256 no better (bench_texture). The budget, not the slots,
+  // bounds the memory.
+  static constexpr int kSlotBits = 7;
+  static constexpr int kSlots = 1 << kSlotBits;
   struct Slot {
     uint64_t key = ~uint64_t(0);
     OIIO::ImageCache::Tile* tile = nullptr;
     const void* texels = nullptr;
     int x0 = 0, y0 = 0;
+    size_t bytes = 0;
   };
+  void release(Slot& s);
   OIIO::ImageCache* ic_;
   OIIO::ImageCache::Perthread* pt_;
+  size_t budget_;
+  size_t pinned_ = 0;
   Slot slots_[kSlots];
 };
 

@@ -19,6 +19,7 @@
 
 #include "src/core/error.h"
 #include "src/io/color.h"
+#include "src/io/texture_tiles.h"
 #include "tests/io/io_test_util.h"
 
 namespace OCIO = OCIO_NAMESPACE;
@@ -765,6 +766,52 @@ TEST(TextureSystem, ThreadsThatComeAndGoReadTheSameTexels) {
     }).join();
   EXPECT_EQ(mismatches, 0);
   EXPECT_EQ(sys.stats().lookup_errors, 0u);
+}
+
+TEST(TextureSystem, TilesPinnedByAThreadStayWithinTheirBudget) {
+  // A thread's memo pins the tiles it reads (texture_tiles::Memo); pinned tiles cannot be
+  // evicted, so their bytes must stay within the memo's budget however many tiles it
+  // touches, and every texel must still be the file's after the memo empties itself.
+  TempDir dir;
+  const int w = 512, h = 512;  // 64 tiles of 64 x 64 at the finest level
+  write_tx(dir / "big.tx", w, h, 3, pattern(w, h));
+  std::vector<std::vector<float>> levels;
+  std::vector<std::array<int, 2>> sizes;
+  read_levels(dir / "big.tx", levels, sizes);
+  OIIO::ImageCache* ic = OIIO::ImageCache::create(false);
+  {
+    texture_tiles::File f;
+    std::string why;
+    ASSERT_TRUE(texture_tiles::describe(*ic, dir / "big.tx", 0, f, why)) << why;
+    ASSERT_EQ(f.levels[0].tile_width, 64);
+    const size_t tile_bytes = 64 * 64 * 3 * 4;  // float texels
+    for (size_t budget_tiles : {size_t(1), size_t(5), size_t(1000)}) {
+      texture_tiles::Memo memo(ic, budget_tiles * tile_bytes);
+      size_t most = 0;
+      uint32_t state = 12345;
+      int wrong = 0;
+      for (int k = 0; k < 4000; ++k) {
+        state = state * 1664525u + 1013904223u;
+        const int level = int(state >> 30) % 2;
+        const int lw = sizes[size_t(level)][0], lh = sizes[size_t(level)][1];
+        const int x = int((state >> 8) % uint32_t(lw)), y = int((state >> 19) % uint32_t(lh));
+        int x0 = 0, y0 = 0;
+        std::string error;
+        const void* texels = memo.tile(f, level, x, y, x0, y0, error);
+        ASSERT_TRUE(texels) << error;
+        most = std::max(most, memo.pinned_bytes());
+        ASSERT_LE(memo.pinned_bytes(), std::max(budget_tiles * tile_bytes, tile_bytes));
+        const float* t = static_cast<const float*>(texels) + (size_t(y - y0) * 64 + size_t(x - x0)) * 3;
+        const float* want = &levels[size_t(level)][(size_t(y) * size_t(lw) + size_t(x)) * 3];
+        wrong += t[0] != want[0] || t[1] != want[1] || t[2] != want[2] ? 1 : 0;
+      }
+      EXPECT_EQ(wrong, 0) << budget_tiles;
+      // The budget binds where it is small, and a large one lets the memo keep many tiles.
+      if (budget_tiles == 5) EXPECT_GE(most, 4 * tile_bytes);
+      if (budget_tiles == 1000) EXPECT_GE(most, 40 * tile_bytes);
+    }
+  }
+  OIIO::ImageCache::destroy(ic);
 }
 
 TEST(TextureSystem, DefaultCacheFolder) {
