@@ -217,16 +217,37 @@ void with_format(Format f, Fn&& fn) {
   }
 }
 
-/// The bilinear blend of four texels' first `nc` channels (texel k at p[k] + at[k], absent
+/// Calls `fn` with the texel format and a channel count `nc` in [1, 4] as compile-time
+/// constants (std::integral_constant). why the channels too: with a run-time count the
+/// kernels' channel loops stayed loops (a grey bump reads one channel, an albedo three).
+template <class Fn>
+void with_layout(Format f, int nc, Fn&& fn) {
+  with_format(f, [&](auto F) {
+    switch (nc) {
+      case 1:
+        return fn(F, std::integral_constant<int, 1>{});
+      case 2:
+        return fn(F, std::integral_constant<int, 2>{});
+      case 3:
+        return fn(F, std::integral_constant<int, 3>{});
+      case 4:
+        return fn(F, std::integral_constant<int, 4>{});
+      default:
+        return;  // why: described files have 1 to 4 channels, lookups ask for 1 or 3
+    }
+  });
+}
+
+/// The bilinear blend of four texels' first `NC` channels (texel k at p[k] + at[k], absent
 /// where p[k] is null) and the first channel's derivatives in x and y.
-template <Format F>
-void blend(const void* const p[4], const size_t at[4], int nc, float fx, float fy, float* v, float& dx, float& dy) {
-  float t[4][4] = {};
+template <Format F, int NC>
+void blend(const void* const p[4], const size_t at[4], float fx, float fy, float* v, float& dx, float& dy) {
+  float t[4][NC] = {};
   for (int k = 0; k < 4; ++k)
     if (p[k])
-      for (int c = 0; c < nc; ++c) t[k][c] = texel(p[k], F, at[k] + size_t(c));
+      for (int c = 0; c < NC; ++c) t[k][c] = texel(p[k], F, at[k] + size_t(c));
   const float wx0 = 1 - fx, wy0 = 1 - fy;
-  for (int c = 0; c < nc; ++c) v[c] = wy0 * (wx0 * t[0][c] + fx * t[1][c]) + fy * (wx0 * t[2][c] + fx * t[3][c]);
+  for (int c = 0; c < NC; ++c) v[c] = wy0 * (wx0 * t[0][c] + fx * t[1][c]) + fy * (wx0 * t[2][c] + fx * t[3][c]);
   dx = wy0 * (t[1][0] - t[0][0]) + fy * (t[3][0] - t[2][0]);
   dy = wx0 * (t[2][0] - t[0][0]) + fx * (t[3][0] - t[1][0]);
 }
@@ -277,7 +298,7 @@ bool probe(const File& f, Memo& memo, Wrap swrap, Wrap twrap, int level, float s
     return false;
   }
   float dx = 0, dy = 0;
-  with_format(f.format, [&](auto F) { blend<F.value>(p, at, nc, fx, fy, v, dx, dy); });
+  with_layout(f.format, nc, [&](auto F, auto NC) { blend<F.value, NC.value>(p, at, fx, fy, v, dx, dy); });
   dvds = float(L.width) * dx;
   dvdt = float(L.height) * dy;
   return true;
@@ -334,8 +355,8 @@ void bspline(float x, float w[4], float dw[4]) {
   dw[3] = 0.5f * x2;
 }
 
-template <Format F>
-void cubic_sum(const void* const p[16], const size_t at[16], int nc, const float wx[4], const float wy[4],
+template <Format F, int NC>
+void cubic_sum(const void* const p[16], const size_t at[16], const float wx[4], const float wy[4],
                const float dwx[4], const float dwy[4], float* v, float& dx, float& dy) {
   for (int j = 0; j < 4; ++j)
     for (int i = 0; i < 4; ++i) {
@@ -344,7 +365,7 @@ void cubic_sum(const void* const p[16], const size_t at[16], int nc, const float
       const float w = wx[i] * wy[j];
       const float t0 = texel(p[k], F, at[k]);
       v[0] += w * t0;
-      for (int c = 1; c < nc; ++c) v[c] += w * texel(p[k], F, at[k] + size_t(c));
+      for (int c = 1; c < NC; ++c) v[c] += w * texel(p[k], F, at[k] + size_t(c));
       dx += dwx[i] * wy[j] * t0;
       dy += wx[i] * dwy[j] * t0;
     }
@@ -370,7 +391,7 @@ bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t
     const int nc = std::min(n, f.channels);
     const size_t row = size_t(L.tile_width) * nch, first = texel_index(L, nch, ix, iy, x0, y0);
     float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
-    with_format(f.format, [&](auto F) {
+    with_layout(f.format, nc, [&](auto F, auto NC) {
       for (int j = 0; j < 4; ++j) {
         const size_t r = first + size_t(j) * row;
         float sum[4] = {0, 0, 0, 0}, dsum = 0;
@@ -379,9 +400,9 @@ bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t
           const float t0 = texel(q, F.value, at_i);
           sum[0] += wx[i] * t0;
           dsum += dwx[i] * t0;
-          for (int c = 1; c < nc; ++c) sum[c] += wx[i] * texel(q, F.value, at_i + size_t(c));
+          for (int c = 1; c < NC.value; ++c) sum[c] += wx[i] * texel(q, F.value, at_i + size_t(c));
         }
-        for (int c = 0; c < nc; ++c) v[c] += wy[j] * sum[c];
+        for (int c = 0; c < NC.value; ++c) v[c] += wy[j] * sum[c];
         dx += wy[j] * dsum;
         dy += dwy[j] * sum[0];
       }
@@ -395,7 +416,7 @@ bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t
   if (!gather(f, memo, swrap, twrap, 0, ix, iy, 4, p, at, error)) return failed(n, out, dds, ddt);
   const int nc = std::min(n, f.channels);
   float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
-  with_format(f.format, [&](auto F) { cubic_sum<F.value>(p, at, nc, wx, wy, dwx, dwy, v, dx, dy); });
+  with_layout(f.format, nc, [&](auto F, auto NC) { cubic_sum<F.value, NC.value>(p, at, wx, wy, dwx, dwy, v, dx, dy); });
   finish(f, n, v, float(L.width) * dx, float(L.height) * dy, out, dds, ddt);
   return true;
 }

@@ -807,8 +807,12 @@ TEST(TextureSystem, TilesPinnedByAThreadStayWithinTheirBudget) {
       }
       EXPECT_EQ(wrong, 0) << budget_tiles;
       // The budget binds where it is small, and a large one lets the memo keep many tiles.
-      if (budget_tiles == 5) EXPECT_GE(most, 4 * tile_bytes);
-      if (budget_tiles == 1000) EXPECT_GE(most, 40 * tile_bytes);
+      if (budget_tiles == 5) {
+        EXPECT_GE(most, 4 * tile_bytes);
+      }
+      if (budget_tiles == 1000) {
+        EXPECT_GE(most, 40 * tile_bytes);
+      }
     }
   }
   OIIO::ImageCache::destroy(ic);
