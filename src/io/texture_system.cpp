@@ -237,6 +237,7 @@ struct TextureSystem::Impl : std::enable_shared_from_this<TextureSystem::Impl> {
   std::map<std::string, std::string> resolved;  ///< (file, conversion) -> file the TS reads
   TextureStats counts;
   uint32_t next_file_id = 0;  ///< ids of the files described for texture_tiles
+  texture_tiles::LayoutChecks layout_checks;  ///< which layouts the cache keeps as the files do
   /// Each thread's pinned tiles (texture_tiles::Memo), released before the cache goes.
   std::map<std::thread::id, std::unique_ptr<texture_tiles::Memo>> memos;
 
@@ -557,7 +558,7 @@ std::shared_ptr<const Texture> TextureSystem::Impl::open(const TextureDesc& d) {
       id = next_file_id++;
     }
     // A layout texture_tiles cannot read keeps OIIO's filter (the handle stays null).
-    if (std::string why; !texture_tiles::describe(*ic, used, id, described[at], why)) {
+    if (std::string why; !texture_tiles::describe(*ic, used, id, layout_checks, described[at], why)) {
       std::lock_guard<std::mutex> lock(mutex);
       ++counts.oiio_filtered;
       if (counts.oiio_filtered_notes.size() < 8) counts.oiio_filtered_notes.push_back(file + ": " + why);
@@ -642,6 +643,7 @@ TextureStats TextureSystem::stats() const {
   float mb = 0;
   m.ts->getattribute("max_memory_MB", mb);
   s.cache_mb = int(mb + 0.5f);
+  s.layout_checks = m.layout_checks.tiles_read();
   return s;
 }
 

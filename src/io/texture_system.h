@@ -67,6 +67,7 @@ struct TextureStats {
   int64_t cache_memory_peak_bytes = 0;  ///< peak tile cache memory (OIIO's report)
   int64_t bytes_read = 0;               ///< texel bytes read from disk (OIIO stat:bytes_read)
   int cache_mb = 0;                     ///< the bound in force
+  int layout_checks = 0;                ///< tiles read at open to check the cache's layout (one per layout)
   uint64_t lookup_errors = 0;           ///< lookups OIIO failed (the texture reads black there)
   /// Files filtered by TextureSystem::texture because Dermis cannot read their tiles
   /// directly (slower lookups; docs/scene-format.md, Lookups), and for the first 8 of them

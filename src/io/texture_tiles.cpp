@@ -70,7 +70,28 @@ inline size_t texel_index(const Level& L, size_t channels, int x, int y, int x0,
 
 }  // namespace
 
-bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out, std::string& why) {
+int LayoutChecks::find(uint64_t key) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& [k, same] : known_)
+    if (k == key) return same ? 1 : 0;
+  return -1;
+}
+
+void LayoutChecks::remember(uint64_t key, bool same) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++reads_;
+  for (const auto& kv : known_)
+    if (kv.first == key) return;
+  known_.emplace_back(key, same);
+}
+
+int LayoutChecks::tiles_read() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return reads_;
+}
+
+bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, LayoutChecks& checks, File& out,
+              std::string& why) {
   auto no = [&why](std::string reason) {
     why = std::move(reason);
     return false;
@@ -124,16 +145,25 @@ bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& 
       return no("more than 2^19 tiles along a side");
   }
   // The cache keeps a tile in the file's type and with every channel (max_tile_channels is
-  // above 4); checked once on a real tile rather than assumed.
-  OIIO::ImageCache::Tile* t = ic.get_tile(h, nullptr, 0, 0, 0, 0, 0);
-  if (!t) return no("its first tile cannot be read");
-  OIIO::TypeDesc type;
-  const bool same = ic.tile_pixels(t, type) && ic.tile_roi(t).nchannels() == f.channels &&
-                    ic.tile_roi(t).width() == f.levels[0].tile_width && type == ic.tile_format(t);
-  Format fmt;
-  const bool ok = same && format_of(type, fmt) && fmt == f.format;
-  ic.release_tile(t);
-  if (!ok) return no("the cache holds its tiles in another layout than the file's");
+  // above 4); checked on a real tile rather than assumed, once per layout.
+  const OIIO::ImageSpec* sp0 = ic.imagespec(h, nullptr, 0, 0);
+  const uint64_t layout = uint64_t(f.channels) | (uint64_t(f.format) << 8) | (uint64_t(f.levels[0].tile_shift_x) << 16) |
+                          (uint64_t(f.levels[0].tile_shift_y) << 24) |
+                          (uint64_t(sp0 && sp0->channelformats.empty() ? 0 : 1) << 32);
+  int known = checks.find(layout);
+  if (known < 0) {
+    OIIO::ImageCache::Tile* t = ic.get_tile(h, nullptr, 0, 0, 0, 0, 0);
+    if (!t) return no("its first tile cannot be read");
+    OIIO::TypeDesc type;
+    const bool same = ic.tile_pixels(t, type) && ic.tile_roi(t).nchannels() == f.channels &&
+                      ic.tile_roi(t).width() == f.levels[0].tile_width && type == ic.tile_format(t);
+    Format fmt;
+    const bool ok = same && format_of(type, fmt) && fmt == f.format;
+    ic.release_tile(t);
+    checks.remember(layout, ok);
+    known = ok ? 1 : 0;
+  }
+  if (known == 0) return no("the cache holds its tiles in another layout than the file's");
   out = std::move(f);
   return true;
 }

@@ -20,7 +20,9 @@
 #include <OpenImageIO/imagecache.h>
 
 #include <cstdint>
+#include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dermis::texture_tiles {
@@ -44,11 +46,30 @@ struct File {
   std::vector<Level> levels;
 };
 
+/// Whether the cache keeps a file's tiles as the file lays them out, found by reading one
+/// tile, remembered per layout (channels, texel type, tile size) for one cache: the answer
+/// depends on the cache's settings and that layout, not on the file, and a UDIM set of a
+/// thousand tiles would otherwise read a thousand tiles when it is opened. Thread-safe.
+class LayoutChecks {
+ public:
+  /// The remembered answer for `key`, or -1.
+  int find(uint64_t key) const;
+  void remember(uint64_t key, bool same);
+  /// Tiles read to check a layout so far.
+  int tiles_read() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<std::pair<uint64_t, bool>> known_;
+  int reads_ = 0;
+};
+
 /// Describes `path` (already opened by the system) into `out`. False when its layout is
 /// not one these lookups read (more than 4 channels, an unusual texel type, untiled, tiles
-/// whose size is not a power of two):
+/// whose size is not a power of two, or held by the cache in another layout: `checks`):
 /// the caller then keeps OpenImageIO's own filter for it, and `why` says what it found.
-bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, File& out, std::string& why);
+bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, LayoutChecks& checks, File& out,
+              std::string& why);
 
 /// The tiles one thread keeps pinned (ImageCache::get_tile) for its lookups: a
 /// direct-mapped table, a tile released when another takes its slot, all of them when the

@@ -579,6 +579,28 @@ TEST(TextureSystem, UdimPicksTheTileOfTheUv) {
   EXPECT_NEAR(bare->rgb({{1.5f, 0.5f}, {}, {}}).g, 1, 1e-3);
 }
 
+TEST(TextureSystem, AUdimSetChecksTheCachesLayoutOncePerLayout) {
+  // Opening a texture reads one tile to check that the cache holds it as the file lays it
+  // out; that answer depends on the layout, not on the file, so a UDIM set of tiles of one
+  // layout reads one tile at open, not one per tile. Another layout (a grey set) is
+  // checked once more; every tile is still read through the tile path.
+  TempDir dir;
+  for (int tile : {1001, 1002, 1003, 1011, 1012, 1013}) write_tile(dir, "paint", tile, Rgb(float(tile - 1000) / 17.0f, 0.5f, 0.2f));
+  for (int tile : {1001, 1002}) {
+    std::vector<float> px(32 * 32, 0.25f * float(tile - 1000));
+    write_image(dir / ("grey." + std::to_string(tile) + ".png"), 32, 32, 1, px);
+  }
+  TextureSystem sys(options(dir));
+  auto paint = sys.open(image(dir / "paint.<UDIM>.png", "Raw"));
+  EXPECT_EQ(sys.stats().files, 6);
+  EXPECT_EQ(sys.stats().layout_checks, 1);
+  auto grey = sys.open(image(dir / "grey.<UDIM>.png", "Raw"));
+  EXPECT_EQ(sys.stats().layout_checks, 2);
+  EXPECT_EQ(sys.stats().oiio_filtered, 0);
+  EXPECT_NEAR(paint->rgb({{2.5f, 1.5f}, {}, {}}).r, 13.0f / 17.0f, 3e-3);  // 1013 (8-bit)
+  EXPECT_NEAR(grey->scalar({{1.5f, 0.5f}, {}, {}}), 0.5f, 3e-3);   // 1002 (8-bit)
+}
+
 TEST(TextureSystem, ConvertsOncePerContent) {
   TempDir dir;
   write_image(dir / "a.png", 40, 30, 3, pattern(40, 30));
@@ -782,7 +804,8 @@ TEST(TextureSystem, TilesPinnedByAThreadStayWithinTheirBudget) {
   {
     texture_tiles::File f;
     std::string why;
-    ASSERT_TRUE(texture_tiles::describe(*ic, dir / "big.tx", 0, f, why)) << why;
+    texture_tiles::LayoutChecks checks;
+    ASSERT_TRUE(texture_tiles::describe(*ic, dir / "big.tx", 0, checks, f, why)) << why;
     ASSERT_EQ(f.levels[0].tile_width, 64);
     const size_t tile_bytes = 64 * 64 * 3 * 4;  // float texels
     for (size_t budget_tiles : {size_t(1), size_t(5), size_t(1000)}) {
