@@ -463,6 +463,16 @@ bool filtered(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float 
   const float w0 = float(L0.width), h0 = float(L0.height);
   const float ax = dsdx * w0, ay = dtdx * h0, bx = dsdy * w0, by = dtdy * h0;
   const float la2 = ax * ax + ay * ay, lb2 = bx * bx + by * by;
+  const int nc = std::min(n, f.channels);
+  if (la2 <= 1 && lb2 <= 1) {
+    // Both axes within a texel of the finest level: what the general case below computes
+    // then (level 0 alone, one probe at (s, t)), without its set-up (a third of such a
+    // lookup's time alone in a loop).
+    float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
+    if (!probe(f, memo, swrap, twrap, 0, s, t, nc, v, dvds, dvdt, error)) return failed(n, out, dds, ddt);
+    finish(f, n, v, dvds, dvdt, out, dds, ddt);
+    return true;
+  }
   // The major axis (in s, t and in texels of the finest level) and the footprint's width
   // across it (the parallelogram's area over the major axis' length).
   const bool a_major = la2 >= lb2;
@@ -479,7 +489,6 @@ bool filtered(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float 
   const int l1 = std::min(l0 + 1, last);
   // Probes along the major axis, a texel of the finer level (or the width) apart.
   const int probes = std::clamp(int(std::ceil(major / std::max(minor, 1.0f))), 1, int(kMaxAnisotropy));
-  const int nc = std::min(n, f.channels);
   float sum[4] = {0, 0, 0, 0}, sds = 0, sdt = 0;
   for (int i = 0; i < probes; ++i) {
     const float k = (float(i) + 0.5f) / float(probes) - 0.5f;
