@@ -172,6 +172,7 @@ Memo::Memo(OIIO::ImageCache* ic, size_t budget_bytes)
     : ic_(ic), pt_(ic->get_perthread_info()), budget_(budget_bytes) {}
 
 Memo::~Memo() {
+  begin();
   for (Slot& s : slots_) release(s);
 }
 
@@ -179,6 +180,27 @@ void Memo::release(Slot& s) {
   if (s.tile) ic_->release_tile(s.tile);
   pinned_ -= s.bytes;
   s = Slot{};
+}
+
+void Memo::retire(Slot& s) {
+  // why 16: a set is one probe or one bicubic lookup, at most 4 x 4 texels, so at most 15
+  // of its tiles are held when a 16th needs a slot (the count only guards against a
+  // misuse: a caller that never calls begin()).
+  if (s.tile && s.set == set_ && held_count_ < 16) {
+    held_[held_count_++] = {s.tile, s.bytes};
+    s = Slot{};
+    return;
+  }
+  release(s);
+}
+
+void Memo::begin() {
+  for (int k = 0; k < held_count_; ++k) {
+    ic_->release_tile(held_[k].tile);
+    pinned_ -= held_[k].bytes;
+  }
+  held_count_ = 0;
+  ++set_;
 }
 
 namespace {
@@ -204,12 +226,14 @@ const void* Memo::tile(const File& f, int level, int x, int y, int& x0, int& y0,
   const uint64_t key = (uint64_t(f.id) << 43) | (uint64_t(level) << 38) | (uint64_t(tx) << 19) | uint64_t(ty);
   Slot& s = slots_[(key * 0x9E3779B97F4A7C15ull) >> (64 - kSlotBits)];
   if (s.key != key) {
-    release(s);
+    retire(s);
     const size_t bytes = size_t(L.tile_width) * size_t(L.tile_height) * size_t(f.channels) * texel_bytes(f.format);
     // why all at once: a direct-mapped table has no order to evict by; a budget passed
-    // empties it, and the tiles it held stay in the cache, unpinned, for the next reads.
+    // empties it but for the current set's tiles, and the tiles it held stay in the cache,
+    // unpinned, for the next reads.
     if (pinned_ + bytes > budget_)
-      for (Slot& o : slots_) release(o);
+      for (Slot& o : slots_)
+        if (o.set != set_) release(o);
     OIIO::ImageCache::Tile* t = ic_->get_tile(f.handle, pt_, 0, level, tx * L.tile_width, ty * L.tile_height, 0);
     if (!t) {
       error = ic_->geterror();
@@ -225,6 +249,7 @@ const void* Memo::tile(const File& f, int level, int x, int y, int& x0, int& y0,
     s.bytes = bytes;
     pinned_ += bytes;
   }
+  s.set = set_;
   x0 = s.x0;
   y0 = s.y0;
   return s.texels;
@@ -305,6 +330,7 @@ bool gather(const File& f, Memo& memo, Wrap swrap, Wrap twrap, int level, int ix
 /// channel's derivatives in s and t. False (and `error` set) when a tile cannot be read.
 bool probe(const File& f, Memo& memo, Wrap swrap, Wrap twrap, int level, float s, float t, int nc, float* v,
            float& dvds, float& dvdt, std::string& error) {
+  memo.begin();  // why: the four texels are read after all their tiles are found
   const Level& L = f.levels[size_t(level)];
   const float x = s * float(L.width) - 0.5f, y = t * float(L.height) - 0.5f;
   const float fx0 = std::floor(x), fy0 = std::floor(y);
@@ -405,6 +431,7 @@ void cubic_sum(const void* const p[16], const size_t at[16], const float wx[4], 
 
 bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, int n, float* out, float* dds,
              float* ddt, std::string& error) {
+  memo.begin();  // why: the 16 texels are read after all their tiles are found
   const Level& L = f.levels[0];
   const float x = s * float(L.width) - 0.5f, y = t * float(L.height) - 0.5f;
   const float fx0 = std::floor(x), fy0 = std::floor(y);

@@ -80,7 +80,8 @@ bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, Layout
 /// cache, not to a thread; OpenImageIO's per-thread record does, and dies with its thread).
 class Memo {
  public:
-  /// `budget_bytes`: the most texel bytes the memo keeps pinned (at least one tile).
+  /// `budget_bytes`: the most texel bytes the memo keeps pinned, beyond the tiles of the
+  /// current begin() set (at most 16).
   Memo(OIIO::ImageCache* ic, size_t budget_bytes);
   /// Makes the calling thread the memo's user (its ImageCache::Perthread for the reads).
   void adopt() { pt_ = ic_->get_perthread_info(); }
@@ -89,8 +90,13 @@ class Memo {
   Memo& operator=(const Memo&) = delete;
 
   /// The texels of the tile holding texel (x, y) of `level` and that tile's origin; null
-  /// (and `error` set) when the cache cannot read it.
+  /// (and `error` set) when the cache cannot read it. The texels stay valid until the next
+  /// begin(): a tile returned since then is never released, even when another takes its
+  /// slot or the budget empties the memo (it is released at the next begin()).
   const void* tile(const File& f, int level, int x, int y, int& x0, int& y0, std::string& error);
+  /// Starts a set of tile() calls whose texels are read together (the texels of one
+  /// gather, which may lie in up to 16 tiles); the tiles of the previous set may go.
+  void begin();
   /// Texel bytes pinned now.
   size_t pinned_bytes() const { return pinned_; }
 
@@ -108,13 +114,24 @@ class Memo {
     const void* texels = nullptr;
     int x0 = 0, y0 = 0;
     size_t bytes = 0;
+    uint32_t set = 0;  ///< the begin() set that last returned it
   };
   void release(Slot& s);
+  /// Frees the slot: its tile is released now, or at the next begin() when the current set
+  /// returned it (its texels may still be read).
+  void retire(Slot& s);
   OIIO::ImageCache* ic_;
   OIIO::ImageCache::Perthread* pt_;
   size_t budget_;
   size_t pinned_ = 0;
+  uint32_t set_ = 1;
   Slot slots_[kSlots];
+  struct Held {
+    OIIO::ImageCache::Tile* tile;
+    size_t bytes;
+  };
+  Held held_[16];  ///< tiles of the current set whose slots went to others
+  int held_count_ = 0;
 };
 
 /// One bilinear probe of `f` at (s, t) (OpenImageIO's texture coordinates: t down) with

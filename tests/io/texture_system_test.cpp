@@ -820,10 +820,12 @@ TEST(TextureSystem, TilesPinnedByAThreadStayWithinTheirBudget) {
         const int x = int((state >> 8) % uint32_t(lw)), y = int((state >> 19) % uint32_t(lh));
         int x0 = 0, y0 = 0;
         std::string error;
+        memo.begin();  // each read its own set, as one probe's texels are
         const void* texels = memo.tile(f, level, x, y, x0, y0, error);
         ASSERT_TRUE(texels) << error;
         most = std::max(most, memo.pinned_bytes());
-        ASSERT_LE(memo.pinned_bytes(), std::max(budget_tiles * tile_bytes, tile_bytes));
+        // The budget, and beyond it the current set's one tile.
+        ASSERT_LE(memo.pinned_bytes(), budget_tiles * tile_bytes + tile_bytes);
         const float* t = static_cast<const float*>(texels) + (size_t(y - y0) * 64 + size_t(x - x0)) * 3;
         const float* want = &levels[size_t(level)][(size_t(y) * size_t(lw) + size_t(x)) * 3];
         wrong += t[0] != want[0] || t[1] != want[1] || t[2] != want[2] ? 1 : 0;
@@ -837,6 +839,69 @@ TEST(TextureSystem, TilesPinnedByAThreadStayWithinTheirBudget) {
         EXPECT_GE(most, 40 * tile_bytes);
       }
     }
+  }
+  OIIO::ImageCache::destroy(ic);
+}
+
+TEST(TextureSystem, TexelsAcrossTilesStayValidWhileTheMemoLetsTilesGo) {
+  // A probe at a tile corner reads texels of four tiles, found one after the other. The
+  // memo may have to let a tile go while it finds the next (its slot taken, or its budget
+  // passed: here a budget of one tile); the tiles of one probe must stay pinned until its
+  // texels are read, or a small cache evicts them under it. Bilinear probes at tile corners
+  // and bicubic ones across them, against the texels read by ImageInput.
+  TempDir dir;
+  const int w = 256, h = 256;  // 4 x 4 tiles of 64 x 64
+  write_tx(dir / "big.tx", w, h, 3, pattern(w, h));
+  std::vector<std::vector<float>> levels;
+  std::vector<std::array<int, 2>> sizes;
+  read_levels(dir / "big.tx", levels, sizes);
+  OIIO::ImageCache* ic = OIIO::ImageCache::create(false);
+  ic->attribute("max_memory_MB", 0.05f);  // about one float RGB tile: released tiles go
+  {
+    texture_tiles::File f;
+    std::string why;
+    texture_tiles::LayoutChecks checks;
+    ASSERT_TRUE(texture_tiles::describe(*ic, dir / "big.tx", 0, checks, f, why)) << why;
+    texture_tiles::Memo memo(ic, 64 * 64 * 3 * 4);
+    int wrong = 0, lookups = 0;
+    for (int ty = 1; ty < 4; ++ty)
+      for (int tx = 1; tx < 4; ++tx)
+        for (float dx : {-0.3f, 0.2f})
+          for (float dy : {-0.4f, 0.1f}) {
+            // Between texels 63 and 64 (a tile edge) on both axes: four tiles.
+            const float s = (float(tx * 64) + dx) / float(w), t = (float(ty * 64) + dy) / float(h);
+            float out[3], dds = 0, ddt = 0;
+            std::string error;
+            ASSERT_TRUE(texture_tiles::bilinear(f, memo, texture_tiles::Wrap::periodic, texture_tiles::Wrap::periodic, s,
+                                                t, 0, 0, 0, 0, 3, out, &dds, &ddt, error))
+                << error;
+            for (int c = 0; c < 3; ++c)
+              wrong += std::abs(out[c] - bilinear_reference(levels[0], w, h, TextureWrap::Periodic, s, t, c)) > 1e-5f;
+            ++lookups;
+            float cubic[3];
+            ASSERT_TRUE(texture_tiles::bicubic(f, memo, texture_tiles::Wrap::periodic, texture_tiles::Wrap::periodic, s, t,
+                                               3, cubic, nullptr, nullptr, error))
+                << error;
+            // The B-spline of 4 x 4 texels lies within their range.
+            wrong += !(cubic[0] >= -1e-5f && cubic[0] <= 1 + 1e-5f);
+          }
+    EXPECT_EQ(wrong, 0) << lookups << " lookups";
+    // The budget and the last lookup's four tiles at most.
+    const size_t tile_bytes = 64 * 64 * 3 * 4;
+    EXPECT_LE(memo.pinned_bytes(), 5 * tile_bytes);
+    // The protocol itself: every tile returned since begin() is still pinned, whatever
+    // the budget says, and the next begin() lets them go.
+    memo.begin();
+    std::string error;
+    for (int k = 0; k < 4; ++k) {
+      int x0 = 0, y0 = 0;
+      ASSERT_TRUE(memo.tile(f, 0, 63 + k % 2, 63 + k / 2, x0, y0, error)) << error;
+    }
+    EXPECT_GE(memo.pinned_bytes(), 4 * tile_bytes);
+    memo.begin();
+    int x0 = 0, y0 = 0;
+    ASSERT_TRUE(memo.tile(f, 0, 200, 200, x0, y0, error)) << error;  // a fifth tile
+    EXPECT_LE(memo.pinned_bytes(), 2 * tile_bytes);
   }
   OIIO::ImageCache::destroy(ic);
 }
