@@ -41,12 +41,13 @@ Rgb sample_direct(const RenderScene& s, const ShadingPoint& sp, const Frame& fra
   // Chosen and sampled from where the shadow ray starts (the terminator offset), with the
   // lobe's own normal: a reflection lobe receives around the shading frame's normal, which
   // may face a light below the triangle's plane (a light culled by the geometric normal
-  // would leave the terminator dark). The emission MIS weight evaluates both densities at
-  // the same point and normal (Scatter::p, Scatter::n_light).
+  // would leave the terminator dark). The same normal warps a rectangle's samples towards
+  // it (Light::sample). The emission MIS weight evaluates both densities at the same point
+  // and normal (Scatter::p, Scatter::n_light).
   auto picked = s.light_sampler->sample(sp.p_offset, frame.n, u_pick);
   if (!picked || !(picked->pmf > 0)) return {};
   const Light& light = s.lights[size_t(picked->light)];
-  auto ls = light.sample(sp.p_offset, u);
+  auto ls = light.sample(sp.p_offset, u, frame.n);
   if (!ls || !(ls->pdf > 0) || ls->Li.is_black()) return {};
   // Below the triangle: a leak from the surface itself, unless the ray starts on the smooth
   // surface off the triangle (the terminator offset), where the shadow ray decides.
@@ -76,7 +77,7 @@ Rgb sample_direct(const RenderScene& s, const ShadingPoint& sp, const Frame& fra
 inline float bsdf_strategy_weight(const RenderScene& s, Vec3 p, Vec3 n_light, float pdf, int light, Vec3 d, float t) {
   float pick = s.light_sampler ? s.light_sampler->pmf(p, n_light, light) : 0.0f;
   if (!(pick > 0)) return strategy_weight(s.strategy, false, pdf, 0);
-  return strategy_weight(s.strategy, false, pdf, pick * s.lights[size_t(light)].pdf(p, d, t));
+  return strategy_weight(s.strategy, false, pdf, pick * s.lights[size_t(light)].pdf(p, d, t, n_light));
 }
 
 /// The emission of every light at infinity along d, each times the BSDF strategy's weight

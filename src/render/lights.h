@@ -68,10 +68,15 @@ class Light {
   /// `map` is the loaded lat-long image for an environment with a map (else null).
   Light(const LightDesc& desc, const Image* map);
 
-  std::optional<LightSample> sample(Vec3 p, Vec2 u) const;
-  /// Solid-angle density of sample() producing direction wi from p, given that a ray
-  /// from p along wi reaches this light (at distance t for area lights).
-  float pdf(Vec3 p, Vec3 wi, float t) const;
+  /// A direction from p towards the light. `n`, when not zero, is the normal of the lobe
+  /// the sample is for: a rectangle sampled by solid angle then puts more of its samples
+  /// where the cosine to n is larger (a bilinear warp of u by the cosines at its corners,
+  /// as pbrt-v4 does), and pdf() must be given the same n.
+  std::optional<LightSample> sample(Vec3 p, Vec2 u, Vec3 n = {}) const;
+  /// Solid-angle density of sample() producing direction wi from p (with the normal n it
+  /// was given), given that a ray from p along wi reaches this light (at distance t for
+  /// area lights).
+  float pdf(Vec3 p, Vec3 wi, float t, Vec3 n = {}) const;
   /// Ray-light intersection for area lights (a reference for tests: renders find area
   /// lights through Accel); returns the distance and sets `Le`.
   std::optional<float> intersect(const Ray& ray, Rgb& Le) const;

@@ -52,28 +52,46 @@ SphericalRectangle::SphericalRectangle(Vec3 o, const Edges& e) {
   z0_ = z0;
   S_ = 0;
   if (!(z0 < 0)) return;  // o in the plane: the rectangle is seen edge-on
+  S_ = solid_angle_of(x0_, x1_, y0_, y1_, z0);
+}
+
+double SphericalRectangle::solid_angle_of(double x0, double x1, double y0, double y1, double z0) {
   // The solid angle as two triangles by Van Oosterom and Strackee's formula ("The Solid
   // Angle of a Plane Triangle", IEEE TBME 1983): tan(W/2) = |a.(b x c)| /
   // (abc + (a.b)c + (a.c)b + (b.c)a); no acos and no cancellation for small angles. In the
   // local frame the corners are (x0|x1, y0|y1, z0), so the triple products have closed
   // forms. Double precision: in float the sum is off by 6e-5 where it nears 2 pi (a point
   // just above the light).
-  const double l00 = std::sqrt(x0_ * x0_ + y0_ * y0_ + z0 * z0), l01 = std::sqrt(x0_ * x0_ + y1_ * y1_ + z0 * z0);
-  const double l10 = std::sqrt(x1_ * x1_ + y0_ * y0_ + z0 * z0), l11 = std::sqrt(x1_ * x1_ + y1_ * y1_ + z0 * z0);
+  const double l00 = std::sqrt(x0 * x0 + y0 * y0 + z0 * z0), l01 = std::sqrt(x0 * x0 + y1 * y1 + z0 * z0);
+  const double l10 = std::sqrt(x1 * x1 + y0 * y0 + z0 * z0), l11 = std::sqrt(x1 * x1 + y1 * y1 + z0 * z0);
   auto dotd = [&](double ax, double ay, double bx, double by) { return ax * bx + ay * by + z0 * z0; };
   // Triangle (v00, v10, v11): v00 . (v10 x v11) = z0 (x1 - x0)(y1 - y0) up to sign; the same
   // for (v00, v11, v01).
-  const double n = std::abs(z0 * (x1_ - x0_) * (y1_ - y0_));  // both triangles' numerator
-  const double d1 = l00 * l10 * l11 + dotd(x0_, y0_, x1_, y0_) * l11 + dotd(x0_, y0_, x1_, y1_) * l10 +
-                    dotd(x1_, y0_, x1_, y1_) * l00;
-  const double d2 = l00 * l11 * l01 + dotd(x0_, y0_, x1_, y1_) * l01 + dotd(x0_, y0_, x0_, y1_) * l11 +
-                    dotd(x1_, y1_, x0_, y1_) * l00;
+  const double n = std::abs(z0 * (x1 - x0) * (y1 - y0));  // both triangles' numerator
+  const double d1 = l00 * l10 * l11 + dotd(x0, y0, x1, y0) * l11 + dotd(x0, y0, x1, y1) * l10 +
+                    dotd(x1, y0, x1, y1) * l00;
+  const double d2 = l00 * l11 * l01 + dotd(x0, y0, x1, y1) * l01 + dotd(x0, y0, x0, y1) * l11 +
+                    dotd(x1, y1, x0, y1) * l00;
   // Each triangle's half angle W/2 is the argument of d + i n; the two add as the product's
   // argument, one atan2 for both (n >= 0 and the sum is at most pi: a rectangle seen from one
   // side subtends at most 2 pi).
   double half = std::atan2(n * d2 + n * d1, d1 * d2 - n * n);
   if (half < 0) half += 2 * std::numbers::pi;  // a sum at pi with its sine rounded below 0
-  S_ = 2 * half;
+  return 2 * half;
+}
+
+bool SphericalRectangle::invert(Vec3 d, double& u1, double& u2) const {
+  const double dx = d.x * x_.x + d.y * x_.y + d.z * x_.z, dy = d.x * y_.x + d.y * y_.y + d.z * y_.z;
+  const double dz = d.x * z_.x + d.y * z_.y + d.z * z_.z;
+  if (!(S_ > 0) || !(dz < 0)) return false;  // the plane is at z0 < 0
+  const double t = z0_ / dz;
+  const double xu = std::clamp(t * dx, x0_, x1_), yv = std::clamp(t * dy, y0_, y1_);
+  u1 = xu > x0_ ? std::clamp(solid_angle_of(x0_, xu, y0_, y1_, z0_) / S_, 0.0, 1.0) : 0.0;
+  const double dd2 = xu * xu + z0_ * z0_;
+  const double h0 = y0_ / std::sqrt(dd2 + y0_ * y0_), h1 = y1_ / std::sqrt(dd2 + y1_ * y1_);
+  const double hv = yv / std::sqrt(dd2 + yv * yv);
+  u2 = h1 > h0 ? std::clamp((hv - h0) / (h1 - h0), 0.0, 1.0) : 0.0;
+  return true;
 }
 
 Vec3 SphericalRectangle::sample(double u1, double u2) const {

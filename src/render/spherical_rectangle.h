@@ -49,11 +49,18 @@ class SphericalRectangle {
   /// The point of the rectangle whose direction from o is the image of u; uniform in
   /// solid angle. Only meaningful when solid_angle() > 0.
   Vec3 sample(double u1, double u2) const;
+  /// The inverse of sample(): the u whose image is the direction `d` from o (which must
+  /// meet the rectangle's plane on its far side). u1 is the solid angle of the part of the
+  /// rectangle on the x0 side of the point, over S; u2 the point's place between the edges
+  /// in the sine of its elevation. False when d does not reach the plane.
+  bool invert(Vec3 d, double& u1, double& u2) const;
 
  private:
   struct D3 {
     double x, y, z;
   };
+  /// The solid angle of [x0, x1] x [y0, y1] at height z0 < 0 in the local frame.
+  static double solid_angle_of(double x0, double x1, double y0, double y1, double z0);
   D3 o_, x_, y_, z_;  // origin and the rectangle's local frame (z points away from o)
   double x0_, x1_, y0_, y1_, z0_;
   double S_;

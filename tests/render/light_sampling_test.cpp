@@ -20,7 +20,7 @@ namespace {
 
 constexpr double kPiD = std::numbers::pi;
 // Chi-square tests in this file, for the Šidák correction of the family-wise level.
-constexpr int kChi2Tests = 5;
+constexpr int kChi2Tests = 7;
 
 test::Chi2Options light_chi2_options(uint64_t seed) {
   test::Chi2Options o;
@@ -30,19 +30,19 @@ test::Chi2Options light_chi2_options(uint64_t seed) {
   return o;
 }
 
-/// Chi-square test of a light's sampled directions from p against its own pdf (evaluated
-/// where the direction meets the light).
-test::Chi2Result chi2_light_directions(const Light& light, Vec3 p, uint64_t seed) {
+/// Chi-square test of a light's sampled directions from p (for a lobe of normal n, or
+/// none) against its own pdf (evaluated where the direction meets the light).
+test::Chi2Result chi2_light_directions(const Light& light, Vec3 p, uint64_t seed, Vec3 n = {}) {
   return test::chi2_test_directions(
       [&](Pcg32& rng) -> std::optional<Vec3> {
-        auto s = light.sample(p, {rng.uniform(), rng.uniform()});
+        auto s = light.sample(p, {rng.uniform(), rng.uniform()}, n);
         if (!s) return std::nullopt;
         return s->wi;
       },
       [&](Vec3 w) {
         Rgb Le;
         auto t = light.intersect(Ray{p, w}, Le);
-        return t ? double(light.pdf(p, w, *t)) : 0.0;
+        return t ? double(light.pdf(p, w, *t, n)) : 0.0;
       },
       light_chi2_options(seed));
 }
@@ -274,6 +274,66 @@ TEST(QuadLightChi2, RectangleDirectionsFollowThePdf) {
   EXPECT_FALSE(r.reject) << r.message;
 }
 
+TEST(SphericalRectangle, InvertUndoesSample) {
+  SphericalRectangle sr({0.3f, 0, 0.2f}, {-1, 0.8f, -0.5f}, {2, 0, 0}, {0, 0, 1.5f});
+  Pcg32 rng(31);
+  double worst = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const double u1 = rng.uniform(), u2 = rng.uniform();
+    const Vec3 d = normalize(sr.sample(u1, u2) - Vec3{0.3f, 0, 0.2f});
+    double v1 = -1, v2 = -1;
+    ASSERT_TRUE(sr.invert(d, v1, v2));
+    worst = std::max({worst, std::abs(v1 - u1), std::abs(v2 - u2)});
+  }
+  // The float direction carries about 1e-7 of rounding.
+  EXPECT_LT(worst, 2e-5);
+  double v1, v2;
+  EXPECT_FALSE(sr.invert({0, -1, 0}, v1, v2));  // away from the plane
+}
+
+TEST(QuadLight, CosineWarpedDensityIsConsistentAndIntegratesToOne) {
+  // With a lobe's normal the rectangle's samples follow the cosines at its corners: the
+  // density pdf() reports is the samples' own, it integrates to one over the light, and it
+  // is larger towards the normal than away from it.
+  LightDesc d = quad_desc({-1, 0.8f, -0.5f}, {2, 0, 0}, {0, 0, 1.5f});  // faces -y
+  Light light(d, nullptr);
+  const Vec3 p{0.3f, 0, 0.2f};
+  for (Vec3 n : {Vec3{0, 1, 0}, normalize(Vec3{1, 1, 0.3f}), normalize(Vec3{-1, 0.2f, 0})}) {
+    Pcg32 rng(32);
+    for (int i = 0; i < 200; ++i) {
+      auto s = light.sample(p, {rng.uniform(), rng.uniform()}, n);
+      ASSERT_TRUE(s);
+      EXPECT_NEAR(light.pdf(p, s->wi, s->dist, n), s->pdf, 1e-4f * s->pdf);
+    }
+    double sphere = test::integrate_sphere([&](Vec3 w) {
+      Rgb Le;
+      auto t = light.intersect(Ray{p, w}, Le);
+      return t ? double(light.pdf(p, w, *t, n)) : 0.0;
+    });
+    EXPECT_NEAR(sphere, 1.0, 2e-3) << n.x << " " << n.y << " " << n.z;
+  }
+  // Tilted to +x: the corner at x = 1 is denser than the one at x = -1.
+  const Vec3 n = normalize(Vec3{1, 1, 0});
+  auto towards = [&](Vec3 q) {
+    Vec3 w = q - p;
+    float t = length(w);
+    return light.pdf(p, w / t, t, n);
+  };
+  EXPECT_GT(towards({0.95f, 0.8f, 0.4f}), 2 * towards({-0.95f, 0.8f, 0.4f}));
+}
+
+TEST(QuadLightChi2, CosineWarpedDirectionsFollowThePdf) {
+  LightDesc d = quad_desc({-1, 0.8f, -0.5f}, {2, 0, 0}, {0, 0, 1.5f});
+  Light light(d, nullptr);
+  auto r = chi2_light_directions(light, {0.3f, 0, 0.2f}, 16, normalize(Vec3{1, 1, 0.3f}));
+  EXPECT_FALSE(r.reject) << r.message;
+  // Close beside a large light, the normal nearly along it: the warp at its strongest.
+  LightDesc big = quad_desc({-2, 0.3f, -2}, {4, 0, 0}, {0, 0, 4});
+  Light wide(big, nullptr);
+  auto r2 = chi2_light_directions(wide, {1.5f, 0, 0}, 17, normalize(Vec3{-1, 0.15f, 0}));
+  EXPECT_FALSE(r2.reject) << r2.message;
+}
+
 TEST(QuadLightChi2, WrongDensityIsRejected) {
   // The harness sees the difference between area and solid-angle sampling close to the
   // light: claiming the area density for solid-angle samples must fail.
@@ -290,12 +350,13 @@ TEST(QuadLightChi2, WrongDensityIsRejected) {
   EXPECT_TRUE(r.reject) << r.message;
 }
 
-/// Mean and standard error of the light-sampling estimate of irradiance at p (normal n).
-test::MeanVar irradiance_estimate(const Light& light, Vec3 p, Vec3 n, int count, uint64_t seed) {
+/// Mean and standard error of the light-sampling estimate of irradiance at p (normal n),
+/// the samples warped by the cosine to n when `warp`.
+test::MeanVar irradiance_estimate(const Light& light, Vec3 p, Vec3 n, int count, uint64_t seed, bool warp = false) {
   Pcg32 rng(seed);
   test::MeanVar mv;
   for (int i = 0; i < count; ++i) {
-    auto s = light.sample(p, {rng.uniform(), rng.uniform()});
+    auto s = light.sample(p, {rng.uniform(), rng.uniform()}, warp ? n : Vec3{});
     double v = 0;
     if (s && s->pdf > 0) v = double(s->Li.g) * std::max(0.0f, dot(s->wi, n)) / s->pdf;
     mv.add(v);
@@ -321,6 +382,40 @@ TEST(QuadLight, IrradianceEstimateMatchesLambertsFormula) {
     // Solid-angle sampling of a rectangle leaves only the cosine at the receiver to vary.
     if (c == 0) {
       EXPECT_LT(mv.std_error() / mv.mean, 0.002);
+    }
+  }
+}
+
+TEST(QuadLight, CosineWarpKeepsTheIrradianceAndLowersItsVariance) {
+  // Lambert's formula again, now with the samples warped by the receiver's cosine (every
+  // light wholly above the receiver's horizon, where Lambert's formula is the integral of
+  // the clamped cosine): the same mean within its standard error in every case, and a
+  // smaller variance where the cosine falls from one side of the light to the other, which
+  // its corners show. Where it peaks inside the light and falls to every corner (the last
+  // case: the receiver just below the light's edge, facing it) the bilinear warp cannot
+  // follow it and the variance rises (by about 1.6 x there); that case checks the mean only.
+  struct Case {
+    LightDesc d;
+    Vec3 p, n;
+    bool lower;  // the warp must lower the variance
+  };
+  std::vector<Case> cases = {
+      {quad_desc({-1, 0.5f, -0.5f}, {2, 0, 0}, {0, 0, 1}), {0.7f, 0, 0.1f}, {0, 1, 0}, true},
+      {quad_desc({-2, 0.5f, -2}, {4, 0, 0}, {0, 0, 4}), {1.5f, 0, 0.3f}, {0, 1, 0}, true},
+      {quad_desc({-2, 0.5f, -2}, {4, 0, 0}, {0, 0, 4}), {-1.2f, 0, -0.5f}, normalize(Vec3{0.4f, 1, 0.2f}), true},
+      {quad_desc({-1, 0.5f, -0.5f}, {2, 0, 0}, {0, 0, 1}), {1.5f, 0.3f, 0}, normalize(Vec3{-1, 1, 0}), false}};
+  for (size_t c = 0; c < cases.size(); ++c) {
+    Light light(cases[c].d, nullptr);
+    const double expect = polygon_irradiance(cases[c].p, cases[c].n, quad_polygon(cases[c].d), light.radiance().g);
+    auto plain = irradiance_estimate(light, cases[c].p, cases[c].n, 100000, 40 + c);
+    auto warped = irradiance_estimate(light, cases[c].p, cases[c].n, 100000, 50 + c, true);
+    EXPECT_NEAR(warped.mean, expect, 4 * warped.std_error() + 1e-6 * expect) << "case " << c;
+    // Each variance is estimated from 1e5 samples, to about 1 % (the relative error of a
+    // sample variance is about sqrt(2 / n) for these bounded integrands): a ratio below 0.9
+    // is the warp's gain, not the estimates' error. (Measured: 0.57, 0.73, 0.80; the last
+    // case 1.64.)
+    if (cases[c].lower) {
+      EXPECT_LT(warped.variance(), 0.9 * plain.variance()) << "case " << c;
     }
   }
 }
