@@ -12,8 +12,8 @@
 /// Numerics: the paper's S (the sum of the internal angles minus 2 pi) is a small
 /// difference of angles near 2 pi. Here S comes from Van Oosterom and Strackee's formula for
 /// the two triangles of the rectangle, which has no such cancellation and no acos (the
-/// density needs nothing else, so pdf evaluations stay cheap: float suffices there), and
-/// the sampling map is computed in double precision. The caller still falls back to area sampling below a small solid
+/// uniform density needs nothing else), and the sampling map and its inverse (for a warped
+/// density over u, Light's cosine warp) are computed in double precision. The caller still falls back to area sampling below a small solid
 /// angle (kMinSolidAngle), where the two densities are nearly identical anyway and area
 /// sampling is cheaper.
 
