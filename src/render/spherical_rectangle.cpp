@@ -52,10 +52,11 @@ SphericalRectangle::SphericalRectangle(Vec3 o, const Edges& e) {
   z0_ = z0;
   S_ = 0;
   if (!(z0 < 0)) return;  // o in the plane: the rectangle is seen edge-on
-  S_ = solid_angle_of(x0_, x1_, y0_, y1_, z0);
+  S_ = solid_angle_of(x0_, x1_, y0_, y1_, z0, &l00_, &l01_);
 }
 
-double SphericalRectangle::solid_angle_of(double x0, double x1, double y0, double y1, double z0) {
+double SphericalRectangle::solid_angle_of(double x0, double x1, double y0, double y1, double z0, double* l00_out,
+                                          double* l01_out) {
   // The solid angle as two triangles by Van Oosterom and Strackee's formula ("The Solid
   // Angle of a Plane Triangle", IEEE TBME 1983): tan(W/2) = |a.(b x c)| /
   // (abc + (a.b)c + (a.c)b + (b.c)a); no acos and no cancellation for small angles. In the
@@ -64,6 +65,8 @@ double SphericalRectangle::solid_angle_of(double x0, double x1, double y0, doubl
   // just above the light).
   const double l00 = std::sqrt(x0 * x0 + y0 * y0 + z0 * z0), l01 = std::sqrt(x0 * x0 + y1 * y1 + z0 * z0);
   const double l10 = std::sqrt(x1 * x1 + y0 * y0 + z0 * z0), l11 = std::sqrt(x1 * x1 + y1 * y1 + z0 * z0);
+  if (l00_out) *l00_out = l00;
+  if (l01_out) *l01_out = l01;
   auto dotd = [&](double ax, double ay, double bx, double by) { return ax * bx + ay * by + z0 * z0; };
   // Triangle (v00, v10, v11): v00 . (v10 x v11) = z0 (x1 - x0)(y1 - y0) up to sign; the same
   // for (v00, v11, v01).
@@ -100,31 +103,40 @@ Vec3 SphericalRectangle::sample(double u1, double u2) const {
   // k = 2 pi - g2 - g3 (Ureña et al., section 3), used here through its cosine and sine
   // only (no acos). The corners are (x0|x1, y0|y1, z0) in the local frame, so the normals
   // have closed forms: n0 = (0, z0, -y0) / l0, n2 = (0, -z0, y1) / l2, n3 = (z0, 0, -x0) / l3.
-  double l0 = std::sqrt(z0_ * z0_ + y0_ * y0_), l2 = std::sqrt(z0_ * z0_ + y1_ * y1_);
-  double l3 = std::sqrt(z0_ * z0_ + x0_ * x0_);
-  // cos g2 = -n2.n3 = x0 y1 / (l2 l3), cos g3 = -n3.n0 = -x0 y0 / (l3 l0).
-  double c2 = std::clamp(x0_ * y1_ / (l2 * l3), -1.0, 1.0), c3 = std::clamp(-x0_ * y0_ / (l3 * l0), -1.0, 1.0);
-  double s2 = std::sqrt(1 - c2 * c2), s3 = std::sqrt(1 - c3 * c3);
-  double cos_k = c2 * c3 - s2 * s3, sin_k = -(s2 * c3 + c2 * s3);
-  double b0 = -y0_ / l0, b1 = y1_ / l2;  // n0.z, n2.z
+  const double z2 = z0_ * z0_;
+  const double l0 = std::sqrt(z2 + y0_ * y0_), l2 = std::sqrt(z2 + y1_ * y1_), l3 = std::sqrt(z2 + x0_ * x0_);
+  // cos g2 = -n2.n3 = x0 y1 / (l2 l3), cos g3 = -n3.n0 = -x0 y0 / (l3 l0); their sines follow
+  // from 1 - cos^2 in closed form: |z0| times the distance from o to the corner (x0, y1), resp.
+  // (x0, y0), over the same product (no square root of a difference).
+  const double i23 = 1 / (l2 * l3), i30 = 1 / (l3 * l0);
+  const double c2 = std::clamp(x0_ * y1_ * i23, -1.0, 1.0), c3 = std::clamp(-x0_ * y0_ * i30, -1.0, 1.0);
+  const double s2 = std::min(std::abs(z0_) * l01_ * i23, 1.0), s3 = std::min(std::abs(z0_) * l00_ * i30, 1.0);
+  const double cos_k = c2 * c3 - s2 * s3, sin_k = -(s2 * c3 + c2 * s3);
+  const double i0 = 1 / l0;
+  const double b0 = -y0_ * i0, b1 = y1_ / l2;  // n0.z, n2.z
   // First the x coordinate: the sub-rectangle [x0, xu] covers the fraction u1 of S, at the
   // angle au = u1 S + k.
-  double cs = std::cos(u1 * S_), sn = std::sin(u1 * S_);
-  double cos_au = cs * cos_k - sn * sin_k, sin_au = sn * cos_k + cs * sin_k;
-  double fu = (cos_au * b0 - b1) / sin_au;
-  double cu = std::copysign(1.0, fu) / std::sqrt(fu * fu + b0 * b0);
-  if (std::isnan(cu)) cu = 0;  // sin(au) = 0 with a zero numerator: the middle
-  cu = std::clamp(cu, -1.0, 1.0);
-  double xu = -(cu * z0_) / std::sqrt(std::max(1 - cu * cu, 0.0));
-  if (std::isnan(xu)) xu = x0_;
+  const double cs = std::cos(u1 * S_), sn = std::sin(u1 * S_);
+  const double cos_au = cs * cos_k - sn * sin_k, sin_au = sn * cos_k + cs * sin_k;
+  const double fu = (cos_au * b0 - b1) / sin_au;
+  // The paper's cu = sign(fu) / sqrt(fu^2 + b0^2) and xu = -cu z0 / sqrt(1 - cu^2) in one
+  // step: 1 - b0^2 = (z0 / l0)^2, so xu = -sign(fu) z0 / sqrt(fu^2 - (z0 / l0)^2).
+  double xu;
+  if (std::isnan(fu)) {
+    xu = 0;  // sin(au) = 0 with a zero numerator: the middle
+  } else {
+    const double zl = z0_ * i0, q = fu * fu - zl * zl;
+    // q <= 0: |cu| reached 1, xu is infinite on fu's side (clamped to that edge below).
+    xu = q > 0 ? -std::copysign(1.0, fu) * z0_ / std::sqrt(q) : (std::signbit(fu) ? x0_ : x1_);
+  }
   xu = std::clamp(xu, x0_, x1_);
   // Then y along the segment at xu, uniform in the sine of its elevation.
-  double dd = std::sqrt(xu * xu + z0_ * z0_);
-  double h0 = y0_ / std::sqrt(dd * dd + y0_ * y0_);
-  double h1 = y1_ / std::sqrt(dd * dd + y1_ * y1_);
-  double hv = h0 + u2 * (h1 - h0);
-  double hv2 = hv * hv;
-  double yv = hv2 < 1 - 1e-12 ? hv * dd / std::sqrt(1 - hv2) : y1_;
+  const double dd2 = xu * xu + z2;
+  const double h0 = y0_ / std::sqrt(dd2 + y0_ * y0_);
+  const double h1 = y1_ / std::sqrt(dd2 + y1_ * y1_);
+  const double hv = h0 + u2 * (h1 - h0);
+  const double hv2 = hv * hv;
+  double yv = hv2 < 1 - 1e-12 ? hv * std::sqrt(dd2 / (1 - hv2)) : y1_;
   yv = std::clamp(yv, y0_, y1_);
   return {float(o_.x + xu * x_.x + yv * y_.x + z0_ * z_.x), float(o_.y + xu * x_.y + yv * y_.y + z0_ * z_.y),
           float(o_.z + xu * x_.z + yv * y_.z + z0_ * z_.z)};

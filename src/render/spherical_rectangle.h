@@ -59,11 +59,14 @@ class SphericalRectangle {
   struct D3 {
     double x, y, z;
   };
-  /// The solid angle of [x0, x1] x [y0, y1] at height z0 < 0 in the local frame.
-  static double solid_angle_of(double x0, double x1, double y0, double y1, double z0);
+  /// The solid angle of [x0, x1] x [y0, y1] at height z0 < 0 in the local frame; the
+  /// distances from o to the corners (x0, y0) and (x0, y1) into l00, l01 when asked.
+  static double solid_angle_of(double x0, double x1, double y0, double y1, double z0, double* l00 = nullptr,
+                               double* l01 = nullptr);
   D3 o_, x_, y_, z_;  // origin and the rectangle's local frame (z points away from o)
   double x0_, x1_, y0_, y1_, z0_;
   double S_;
+  double l00_ = 0, l01_ = 0;  ///< |(x0, y0, z0)|, |(x0, y1, z0)|: sample()'s sines
 };
 
 }  // namespace dermis
