@@ -246,8 +246,6 @@ struct TextureSystem::Impl : std::enable_shared_from_this<TextureSystem::Impl> {
     if (ts) OIIO::TextureSystem::destroy(ts);
   }
 
-  /// The calling thread's memo, made on first use (under the mutex), and adopted by this
-  /// thread (whose id may be a dead thread's: its OpenImageIO per-thread record is gone).
   /// What one thread's memo may keep pinned: a quarter of the cache's bound shared by the
   /// machine's hardware threads (pinned tiles cannot be evicted, so their sum must stay
   /// well inside the bound that OpenImageIO keeps for the rest).
@@ -256,6 +254,8 @@ struct TextureSystem::Impl : std::enable_shared_from_this<TextureSystem::Impl> {
     return size_t(std::max(options.cache_mb, 1)) * (size_t(1) << 20) / (4 * threads);
   }
 
+  /// The calling thread's memo, made on first use (under the mutex), and adopted by this
+  /// thread (whose id may be a dead thread's: its OpenImageIO per-thread record is gone).
   texture_tiles::Memo* memo_of_this_thread() {
     std::lock_guard<std::mutex> lock(mutex);
     auto& m = memos[std::this_thread::get_id()];
