@@ -101,9 +101,11 @@ bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, Layout
   File f;
   f.handle = h;
   f.id = id;
+  bool per_channel_formats = false;  // of the finest level: part of the layout checked below
   for (int l = 0;; ++l) {
     const OIIO::ImageSpec* sp = ic.imagespec(h, nullptr, 0, l);
     if (!sp) break;
+    if (l == 0) per_channel_formats = !sp->channelformats.empty();
     if (sp->tile_width <= 0 || sp->tile_height <= 0 || sp->tile_depth > 1 || sp->depth > 1)
       return no("not tiled in 2D at MIP level " + std::to_string(l));
     if (sp->x != 0 || sp->y != 0 || sp->width <= 0 || sp->height <= 0)
@@ -146,10 +148,8 @@ bool describe(OIIO::ImageCache& ic, const std::string& path, uint32_t id, Layout
   }
   // The cache keeps a tile in the file's type and with every channel (max_tile_channels is
   // above 4); checked on a real tile rather than assumed, once per layout.
-  const OIIO::ImageSpec* sp0 = ic.imagespec(h, nullptr, 0, 0);
   const uint64_t layout = uint64_t(f.channels) | (uint64_t(f.format) << 8) | (uint64_t(f.levels[0].tile_shift_x) << 16) |
-                          (uint64_t(f.levels[0].tile_shift_y) << 24) |
-                          (uint64_t(sp0 && sp0->channelformats.empty() ? 0 : 1) << 32);
+                          (uint64_t(f.levels[0].tile_shift_y) << 24) | (uint64_t(per_channel_formats ? 1 : 0) << 32);
   int known = checks.find(layout);
   if (known < 0) {
     OIIO::ImageCache::Tile* t = ic.get_tile(h, nullptr, 0, 0, 0, 0, 0);
