@@ -83,6 +83,11 @@ double SphericalRectangle::solid_angle_of(double x0, double x1, double y0, doubl
   return 2 * half;
 }
 
+void SphericalRectangle::edge_sines(double dd2, double& h0, double& h1) const {
+  h0 = y0_ / std::sqrt(dd2 + y0_ * y0_);
+  h1 = y1_ / std::sqrt(dd2 + y1_ * y1_);
+}
+
 bool SphericalRectangle::invert(Vec3 d, double& u1, double& u2) const {
   const double dx = d.x * x_.x + d.y * x_.y + d.z * x_.z, dy = d.x * y_.x + d.y * y_.y + d.z * y_.z;
   const double dz = d.x * z_.x + d.y * z_.y + d.z * z_.z;
@@ -91,7 +96,8 @@ bool SphericalRectangle::invert(Vec3 d, double& u1, double& u2) const {
   const double xu = std::clamp(t * dx, x0_, x1_), yv = std::clamp(t * dy, y0_, y1_);
   u1 = xu > x0_ ? std::clamp(solid_angle_of(x0_, xu, y0_, y1_, z0_) / S_, 0.0, 1.0) : 0.0;
   const double dd2 = xu * xu + z0_ * z0_;
-  const double h0 = y0_ / std::sqrt(dd2 + y0_ * y0_), h1 = y1_ / std::sqrt(dd2 + y1_ * y1_);
+  double h0, h1;
+  edge_sines(dd2, h0, h1);
   const double hv = yv / std::sqrt(dd2 + yv * yv);
   u2 = h1 > h0 ? std::clamp((hv - h0) / (h1 - h0), 0.0, 1.0) : 0.0;
   return true;
@@ -132,8 +138,8 @@ Vec3 SphericalRectangle::sample(double u1, double u2) const {
   xu = std::clamp(xu, x0_, x1_);
   // Then y along the segment at xu, uniform in the sine of its elevation.
   const double dd2 = xu * xu + z2;
-  const double h0 = y0_ / std::sqrt(dd2 + y0_ * y0_);
-  const double h1 = y1_ / std::sqrt(dd2 + y1_ * y1_);
+  double h0, h1;
+  edge_sines(dd2, h0, h1);
   const double hv = h0 + u2 * (h1 - h0);
   const double hv2 = hv * hv;
   double yv = hv2 < 1 - 1e-12 ? hv * std::sqrt(dd2 / (1 - hv2)) : y1_;

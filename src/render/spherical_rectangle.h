@@ -63,6 +63,9 @@ class SphericalRectangle {
   /// distances from o to the corners (x0, y0) and (x0, y1) into l00, l01 when asked.
   static double solid_angle_of(double x0, double x1, double y0, double y1, double z0, double* l00 = nullptr,
                                double* l01 = nullptr);
+  /// The sines of the elevations of the y0 and y1 edges seen along the segment at x, whose
+  /// squared distance from o is dd2 = x^2 + z0^2: u2's ends, for sample() and invert() alike.
+  void edge_sines(double dd2, double& h0, double& h1) const;
   D3 o_, x_, y_, z_;  // origin and the rectangle's local frame (z points away from o)
   double x0_, x1_, y0_, y1_, z0_;
   double S_;
