@@ -323,9 +323,12 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   // lookup) is not computed twice.
   static thread_local std::vector<Frame> frames;
   frames.clear();
-  for (const Shaded& sh : shaded) {
+  // why a loop of its own: the bump lookups one after another, not each between two
+  // shadow rays, keep the texture code and its tiles hot.
+  for (const Shaded& sh : shaded) frames.push_back(exit_frame(hits[sh.i]));
+  for (size_t q = 0; q < shaded.size(); ++q) {
+    const Shaded& sh = shaded[q];
     const ProbeHit& h = hits[sh.i];
-    frames.push_back(exit_frame(h));
     // Later hits: digitally shifted copies of the same low-discrepancy pairs, each as
     // stratified over the pixel's samples as the first hit's (hashed numbers were not),
     // one copy per (probe, place along it): ProbeHit::stream. One chosen hit: the plain pair.
@@ -339,7 +342,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     ExitLobe exit{h.material->subsurface.boundary, exit_coat, h.material->coat_exit_normalization(exit_coat),
                   p_continue(sh.i)};
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
-    Rgb d = sample_direct(s, h.sp, frames.back(), exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
+    Rgb d = sample_direct(s, h.sp, frames[q], exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
     out.direct += d * h.weight * (sh.scale * entry);
   }
   // Continue from one hit chosen in proportion to its weight (no path splitting): among all
