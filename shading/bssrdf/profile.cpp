@@ -283,7 +283,10 @@ float burley_scaling(float albedo, BurleyFit fit) {
 
 namespace {
 
-Lobe make_lobe(LobeKind kind, float radius, float albedo, BurleyFit fit) {
+// why not inlined: inlined, its lobe was assembled on the stack from narrow stores and copied
+// into the list as wide loads, which stall store forwarding (a tenth of a textured point's
+// profile build); called, it writes the list's element directly.
+[[gnu::noinline]] Lobe make_lobe(LobeKind kind, float radius, float albedo, BurleyFit fit) {
   DERMIS_CHECK(radius > 0 && std::isfinite(radius));
   switch (kind) {
     case LobeKind::cubic:
@@ -313,7 +316,9 @@ RgbProfile ProfileSpec::build(Rgb albedo, float scale) const {
     ChannelProfile& ch = p.channels[c];
     for (const LobeSpec& s : lobes)
       if (ChannelProfile::keeps_weight(s.weight[c]))
-        ch.lobes.push_back({make_lobe(s.kind, s.radius[c] * scale, albedo[c], fit), s.weight[c]});
+        ch.lobes.push_back_made([&] {
+          return WeightedLobe{make_lobe(s.kind, s.radius[c] * scale, albedo[c], fit), s.weight[c]};
+        });
     if (ch.lobes.empty()) {
       p.albedo[c] = 0;
       continue;

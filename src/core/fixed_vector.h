@@ -41,6 +41,16 @@ class FixedVector {
     ::new (static_cast<void*>(data() + size_)) T(v);
     ++size_;
   }
+  /// Appends the element that `make()` returns, constructed in place (the prvalue's copy is
+  /// elided). why: a push_back of a temporary assembled on the stack from narrow stores and
+  /// read back as wide ones stalled store forwarding (ProfileSpec::build per textured point).
+  template <class Make>
+  T& push_back_made(Make&& make) {
+    DERMIS_CHECK(size_ < N);
+    T* p = ::new (static_cast<void*>(data() + size_)) T(make());
+    ++size_;
+    return *p;
+  }
   void clear() { size_ = 0; }
   size_t size() const { return size_; }
   bool empty() const { return size_ == 0; }
