@@ -108,8 +108,12 @@ Rgb spread_channel_weights(const RgbProfile& profile) {
   float widest = profile.rmax();
   Rgb w;
   if (!(widest > 0)) return w;
-  for (int c = 0; c < 3; ++c)
-    if (profile.active(c)) w[c] = std::pow(std::max(profile.channels[c].rmax(), 1e-30f) / widest, 0.4f);
+  // why the widest apart: its weight is 1 exactly, without a power (built per textured point).
+  for (int c = 0; c < 3; ++c) {
+    if (!profile.active(c)) continue;
+    const float ratio = std::max(profile.channels[c].rmax(), 1e-30f) / widest;
+    w[c] = ratio == 1.0f ? 1.0f : std::pow(ratio, 0.4f);
+  }
   return w;
 }
 
