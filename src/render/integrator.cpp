@@ -24,8 +24,10 @@ struct Closest {
 };
 
 Closest intersect_all(const RenderScene& s, const Ray& ray) {
-  Closest c;
-  c.hit = s.accel.intersect(ray, HitScope::SurfacesAndLights);
+  // why initialized, not assigned: Accel::intersect then writes the hit in place; assigned,
+  // its temporary was copied with wide loads over the callee's narrow stores (a store
+  // forwarding stall at every ray, 1 % of examples/01_demo).
+  Closest c{s.accel.intersect(ray, HitScope::SurfacesAndLights), -1, kInf, {}};
   if (!c.hit) return c;
   c.t = c.hit->t;
   if (c.hit->light >= 0) {
