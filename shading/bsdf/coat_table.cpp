@@ -22,10 +22,6 @@ const float kRoughnessMin = std::sqrt(GgxDistribution::kMinAlpha);
 constexpr float kConservativeBias = 1e-3f;
 constexpr float kEtaRange = CoatTable::kEtaMax - CoatTable::kEtaMin;
 
-float roughness_node(int r) {
-  float s = float(r) / float(CoatTable::kRoughnessCount - 1);
-  return kRoughnessMin + (1 - kRoughnessMin) * s * s;
-}
 // why quadratic in the eta axis: the grazing band where F rises to one has a width
 // ~ sqrt(eta^2 - 1) in mu, narrowest at the low end, so the nodes crowd there.
 float eta_node(int e) {
@@ -109,14 +105,25 @@ const CoatTable& CoatTable::instance() {
   return table;
 }
 
+float CoatTable::roughness_node(int r) {
+  float s = float(r) / float(CoatTable::kRoughnessCount - 1);
+  return kRoughnessMin + (1 - kRoughnessMin) * s * s;
+}
+
+CoatTable::RoughnessCell CoatTable::roughness_cell(float roughness) {
+  const float rough = std::clamp(std::isfinite(roughness) ? roughness : 0.0f, kRoughnessMin, 1.0f);
+  const float r = std::sqrt((rough - kRoughnessMin) / (1 - kRoughnessMin)) * float(kRoughnessCount - 1);
+  const int r0 = std::min(int(r), kRoughnessCount - 2);
+  return {r0, (rough - roughness_node(r0)) / (roughness_node(r0 + 1) - roughness_node(r0))};
+}
+
 CoatTable::Slice CoatTable::slice(float roughness, float eta) const {
-  float rough = std::clamp(std::isfinite(roughness) ? roughness : 0.0f, kRoughnessMin, 1.0f);
-  float r = std::sqrt((rough - kRoughnessMin) / (1 - kRoughnessMin)) * float(kRoughnessCount - 1);
+  const RoughnessCell cell = roughness_cell(roughness);
+  const int r0 = cell.k;
+  const float tr = cell.t;
   float eta_c = std::clamp(std::isfinite(eta) ? eta : kEtaMin, kEtaMin, kEtaMax);
   float e = std::sqrt((eta_c - kEtaMin) / kEtaRange) * float(kEtaCount - 1);
-  int r0 = std::min(int(r), kRoughnessCount - 2);
   int e0 = std::min(int(e), kEtaCount - 2);
-  float tr = (rough - roughness_node(r0)) / (roughness_node(r0 + 1) - roughness_node(r0));
   // why linear in eta (not in the node variable) between nodes: either is a valid
   // interpolant; linear in eta matches the nearly linear growth of Fbar - F with eta.
   float te = (eta_c - eta_node(e0)) / (eta_node(e0 + 1) - eta_node(e0));

@@ -56,6 +56,17 @@ class CoatTable {
     /// Interpolated Fbar at cos(theta) = mu (clamped to [0, 1]).
     float fbar(float mu) const;
   };
+  /// Where a roughness falls among the table's roughness nodes: between node `k` and k + 1,
+  /// at the fraction `t` of the way in roughness (slice()'s own interpolation weights).
+  /// Anything the slice interpolates (Fbar, and any sum of it weighted by fixed numbers) is
+  /// therefore linear in roughness between two nodes.
+  struct RoughnessCell {
+    int k;
+    float t;
+  };
+  static RoughnessCell roughness_cell(float roughness);
+  /// The roughness of node k in [0, kRoughnessCount).
+  static float roughness_node(int k);
   /// Slice for `roughness` (clamped to [0, 1]) and relative index `eta` (clamped to
   /// [kEtaMin, kEtaMax]).
   Slice slice(float roughness, float eta) const;

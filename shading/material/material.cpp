@@ -33,8 +33,22 @@ float blend(float a, float b, float t) {
 void Material::finalize() {
   constant_profile_.reset();
   constant_exit_norm_ = 0;
+  exit_integral_at_nodes_.clear();
   if (kind == MaterialKind::subsurface && subsurface.coat && subsurface.coat_roughness.is_constant())
-    constant_exit_norm_ = coat_exit_normalization(subsurface_coat({}));
+    constant_exit_norm_ = coat_exit_normalization_exact(subsurface_coat({}));
+  if (kind == MaterialKind::subsurface && subsurface.coat && !subsurface.coat_roughness.is_constant()) {
+    // why at the nodes: the coat's transmittance is interpolated linearly in roughness
+    // between the coat table's nodes (CoatTable::roughness_cell) with weights that do not
+    // depend on mu, so the quadrature over mu below, a fixed weighted sum of it, is linear
+    // in roughness between two nodes too. Its values at the nodes interpolated the same way
+    // are the quadrature at any roughness (to float rounding), without its 64 evaluations
+    // at every probe hit: those made a painted coat roughness cost 1.7x the render time of
+    // examples/06_painted_head.
+    for (int k = 0; k < CoatTable::kRoughnessCount; ++k) {
+      const float norm = coat_exit_normalization_exact(DielectricCoat(CoatTable::roughness_node(k), ior));
+      exit_integral_at_nodes_.push_back(1 / norm);
+    }
+  }
   if (kind == MaterialKind::subsurface && albedo.is_constant() && subsurface.scale.is_constant()) {
     constant_profile_ =
         subsurface.profile.build(shape_albedo(clamp_albedo(albedo.value), subsurface.albedo_blur), subsurface.scale.value);
@@ -100,6 +114,17 @@ std::optional<DielectricCoat> Material::subsurface_coat(const TextureContext& ct
 float Material::coat_exit_normalization(const std::optional<DielectricCoat>& coat) const {
   if (!coat) return 1;
   if (constant_exit_norm_ > 0) return constant_exit_norm_;
+  if (!exit_integral_at_nodes_.empty()) {
+    const CoatTable::RoughnessCell cell = CoatTable::roughness_cell(coat->roughness());
+    const float k_prime = (1 - cell.t) * exit_integral_at_nodes_[size_t(cell.k)] +
+                          cell.t * exit_integral_at_nodes_[size_t(cell.k) + 1];
+    return k_prime > 0 ? 1 / k_prime : 1.0f;
+  }
+  return coat_exit_normalization_exact(coat);
+}
+
+float Material::coat_exit_normalization_exact(const std::optional<DielectricCoat>& coat) const {
+  if (!coat) return 1;
   // Midpoint rule in mu^2 (uniform in cosine-weighted solid angle): smooth integrand.
   constexpr int kN = 64;
   double sum = 0;

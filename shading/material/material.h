@@ -14,6 +14,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "shading/bsdf/bsdf.h"
 #include "shading/bsdf/dielectric_coat.h"
@@ -105,13 +106,19 @@ struct Material {
   /// 1 / (2 int_0^1 B(mu) T(mu) mu dmu) for that coat (1 without one): the exit lobe
   /// B T / pi times this integrates to one over the hemisphere, so a white medium under a
   /// coat returns everything the coat lets in (and the coat reflects the rest). Cached when
-  /// the coat's roughness is constant.
+  /// the coat's roughness is constant; interpolated from its values at the coat table's
+  /// roughness nodes when it is painted (exact: see finalize()).
   float coat_exit_normalization(const std::optional<DielectricCoat>& coat) const;
+  /// The same, by the quadrature itself (64 evaluations of the coat's transmittance).
+  float coat_exit_normalization_exact(const std::optional<DielectricCoat>& coat) const;
 
  private:
   std::optional<RgbProfile> constant_profile_;
   float constant_r75_ = 0;  ///< profile_r75 of constant_profile_
   float constant_exit_norm_ = 0;  ///< cached coat_exit_normalization (0: not cached)
+  /// With a painted coat roughness: 2 int B T mu dmu (the normalization's inverse) at each
+  /// of the coat table's roughness nodes (empty otherwise).
+  std::vector<float> exit_integral_at_nodes_;
 };
 
 }  // namespace dermis

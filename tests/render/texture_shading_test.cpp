@@ -340,6 +340,78 @@ TEST(Bump, RipplesChangeEveryMaterialAndAZeroScaleChangesNothing) {
   }
 }
 
+TEST(PaintedCoatRoughness, ExitNormalizationAtAnyRoughnessIsTheQuadratureItself) {
+  // With a painted coat roughness the exit lobe's normalization comes from its values at the
+  // coat table's roughness nodes, interpolated as the table interpolates the coat: exact but
+  // for float rounding (an interpolation between other nodes, or of the normalization
+  // instead of its inverse, errs by 1e-4 to 1e-2 between nodes).
+  for (float ior : {1.02f, 1.3f, 1.5f, 2.4f}) {
+    for (bool fresnel : {false, true}) {
+      Material m;
+      m.kind = MaterialKind::subsurface;
+      m.ior = ior;
+      m.subsurface.boundary = fresnel ? SubsurfaceBoundary::fresnel(ior) : SubsurfaceBoundary::lambert();
+      m.subsurface.coat = true;
+      m.subsurface.coat_roughness.texture = std::make_shared<RampTexture>();
+      m.finalize();
+      double worst = 0;
+      for (int i = 0; i <= 2000; ++i) {
+        const DielectricCoat coat(float(i) / 2000, ior);
+        const double exact = m.coat_exit_normalization_exact(coat);
+        const double fast = m.coat_exit_normalization(coat);
+        ASSERT_GT(exact, 0);
+        worst = std::max(worst, std::abs(fast / exact - 1));
+      }
+      // why 1e-5: a few float roundings of sums of 64 terms near 1 (the two are the same
+      // piecewise-linear function of roughness).
+      EXPECT_LT(worst, 1e-5) << "ior " << ior << (fresnel ? " fresnel" : " lambert");
+    }
+  }
+}
+
+TEST(PaintedCoatRoughness, WhiteCoatedSlabReturnsWhatAWhiteCoatedDiffuseDoes) {
+  // Under uniform light a white medium returns all that its coat lets in and the coat
+  // reflects the rest, point by point: what a white coated-diffuse BSDF under the same
+  // painted coat (ripples of roughness 0 to 1) returns, and never more than 1. A wrong
+  // normalization of the exit lobe where the roughness is painted would show as a bias here.
+  auto slab = [](MaterialType type, uint64_t seed) {
+    auto s = top_view(32, 32, 64, 60, seed);
+    s->settings.max_depth = 4;
+    MaterialDesc d;
+    d.type = type;
+    d.albedo = Rgb(1);
+    d.ior = 1.5f;
+    // why narrow: a profile reaching the 3-deep slab's bottom (radius 0.3 and up) integrates
+    // to more than one over its surface, and the medium returns more than 1 for that reason.
+    d.subsurface.set_single(LobeKind::burley, Rgb(0.12f));
+    d.subsurface.boundary = BoundaryKind::lambert;
+    d.subsurface.coat = true;
+    Material m = make_material(d);
+    if (type == MaterialType::Subsurface)
+      m.subsurface.coat_roughness.texture = std::make_shared<RippleTexture>();
+    else
+      m.roughness.texture = std::make_shared<RippleTexture>();
+    add(*s, uv_slab(), m);
+    s->accel.commit();
+    LightDesc env;
+    env.type = LightType::Environment;
+    test::add_light(*s, env);
+    return render_frame(*s, {});
+  };
+  Image a = slab(MaterialType::Subsurface, 1), b = slab(MaterialType::CoatedDiffuse, 2);
+  for (int c = 0; c < 3; ++c) {
+    auto d = test::channel_difference(a, b, c, true);
+    ASSERT_GT(d.n, 500);
+    EXPECT_NEAR(d.mean, 0, 4 * d.std_error) << "channel " << c;
+    test::MeanVar mv;
+    for (int y = 0; y < a.height; ++y)
+      for (int x = 0; x < a.width; ++x) mv.add(a.pixel(x, y)[c]);
+    EXPECT_LT(mv.mean, 1 + 4 * mv.std_error()) << "channel " << c;
+    // Power: the test sees a gain of 2 %.
+    EXPECT_LT(4 * d.std_error, 0.02) << "channel " << c;
+  }
+}
+
 TEST(CheckerTexture, ParityIsDefinedForUvsBeyondTheIntegerRange) {
   // floor(u * scale) of these UVs does not fit a long: the parity must still be defined
   // (no overflow) and keep alternating where integers are exact.
