@@ -319,13 +319,27 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     if (!one_sample_mis || !(lum_sum > 0) || !(lum[i] > 0) || !std::isfinite(lum[i])) return 1.0f;
     return float(double(lum[i]) / lum_sum);
   };
-  // why kept: the hit the path continues from is one of these; its bumped frame (a bump
-  // lookup) is not computed twice.
-  static thread_local std::vector<Frame> frames;
-  frames.clear();
-  // why a loop of its own: the bump lookups one after another, not each between two
-  // shadow rays, keep the texture code and its tiles hot.
-  for (const Shaded& sh : shaded) frames.push_back(exit_frame(hits[sh.i]));
+  // why kept: the hit the path continues from is one of these; its bumped frame and its
+  // coat (a bump and a roughness lookup when painted) are not looked up twice.
+  struct ExitAt {
+    Frame frame;
+    std::optional<DielectricCoat> coat;
+    float normalization = 1;
+    bool coat_known = false;  ///< coat and normalization looked up (hits with a light sample)
+  };
+  static thread_local std::vector<ExitAt> exits;
+  exits.clear();
+  // why a loop of its own: the lookups one after another, not each between two shadow rays,
+  // keep the texture code and its tiles hot.
+  for (const Shaded& sh : shaded) {
+    const ProbeHit& h = hits[sh.i];
+    ExitAt& e = exits.emplace_back();
+    e.frame = exit_frame(h);
+    if (h.weight.is_black()) continue;
+    e.coat = h.material->subsurface_coat(h.sp.texture());
+    e.normalization = h.material->coat_exit_normalization(e.coat);
+    e.coat_known = true;
+  }
   for (size_t q = 0; q < shaded.size(); ++q) {
     const Shaded& sh = shaded[q];
     const ProbeHit& h = hits[sh.i];
@@ -338,11 +352,10 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     // lights, it was 13 % of a sample's variance at the head's points, as a padded number.
     float u_light_pick = exit_light_pick(bs, k);
     if (h.weight.is_black()) continue;
-    std::optional<DielectricCoat> exit_coat = h.material->subsurface_coat(h.sp.texture());
-    ExitLobe exit{h.material->subsurface.boundary, exit_coat, h.material->coat_exit_normalization(exit_coat),
-                  p_continue(sh.i)};
+    const ExitAt& e = exits[q];
+    ExitLobe exit{h.material->subsurface.boundary, e.coat, e.normalization, p_continue(sh.i)};
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
-    Rgb d = sample_direct(s, h.sp, frames[q], exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
+    Rgb d = sample_direct(s, h.sp, e.frame, exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
     out.direct += d * h.weight * (sh.scale * entry);
   }
   // Continue from one hit chosen in proportion to its weight (no path splitting): among all
@@ -359,11 +372,10 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     cont_scale = shaded.front().scale;
   }
   const ProbeHit& hj = hits[j];
-  Frame fj;
-  bool have_frame = false;
-  for (size_t q = 0; q < shaded.size() && !have_frame; ++q)
-    if (shaded[q].i == j) fj = frames[q], have_frame = true;
-  if (!have_frame) fj = exit_frame(hj);
+  const ExitAt* known = nullptr;
+  for (size_t q = 0; q < shaded.size() && !known; ++q)
+    if (shaded[q].i == j) known = &exits[q];
+  const Frame fj = known ? known->frame : exit_frame(hj);
   // The continuation's direction: the probe's third joint pair (see the light pairs above).
   Vec3 wi = square_to_cosine_hemisphere(bs.joint(BounceDim::probe, 2, 0));
   if (wi.z <= 0) return out;
@@ -377,8 +389,16 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     return out;
   }
   // f cos / pdf of the cosine-sampled exit lobe is its factor B T n.
-  std::optional<DielectricCoat> exit_coat = hj.material->subsurface_coat(hj.sp.texture());
-  ExitLobe exit{hj.material->subsurface.boundary, exit_coat, hj.material->coat_exit_normalization(exit_coat)};
+  std::optional<DielectricCoat> exit_coat;
+  float normalization = 1;
+  if (known && known->coat_known) {
+    exit_coat = known->coat;
+    normalization = known->normalization;
+  } else {
+    exit_coat = hj.material->subsurface_coat(hj.sp.texture());
+    normalization = hj.material->coat_exit_normalization(exit_coat);
+  }
+  ExitLobe exit{hj.material->subsurface.boundary, exit_coat, normalization};
   out.weight = hj.continuation * (cont_scale * entry * exit.factor(wi.z) / pj);
   out.pdf = p_continue(j) * cosine_hemisphere_pdf(wi.z);
   return out;
