@@ -90,15 +90,31 @@ RenderFigures render(const Shot& shot, const std::string& config, const std::str
   return {st.seconds, cpu, ts.lookups() - before, ts.stats()};
 }
 
-/// The shot's textured inputs replaced by constants (albedo: `mean`), bump removed.
-Shot constant_inputs(Shot s, Rgb mean, bool keep_albedo_texture) {
+/// Which of the head's painted inputs a variant keeps.
+struct Painted {
+  bool albedo = false, bump = false, coat_roughness = false;
+};
+
+/// The skin's coat roughness where it is not the lips' (the paint's value on 96 % of its
+/// texels), for the variants that do not keep the roughness texture.
+constexpr float kSkinCoatRoughness = 0.38f;
+
+/// The shot with the painted inputs `keep` does not keep replaced by constants (albedo:
+/// `mean`; coat roughness: kSkinCoatRoughness; no bump).
+Shot with_painted(Shot s, Rgb mean, Painted keep) {
   for (MaterialDesc& m : s.materials) {
-    if (!keep_albedo_texture && m.albedo.texture && m.albedo.texture->kind == TextureDesc::Kind::Image) {
+    if (!keep.albedo && m.albedo.texture && m.albedo.texture->kind == TextureDesc::Kind::Image) {
       m.albedo.texture.reset();
       m.albedo.value = mean;
     }
-    m.bump.reset();
-    m.bump_scale = 0;
+    if (!keep.bump) {
+      m.bump.reset();
+      m.bump_scale = 0;
+    }
+    if (!keep.coat_roughness && m.subsurface.coat_roughness.texture) {
+      m.subsurface.coat_roughness.texture.reset();
+      m.subsurface.coat_roughness.value = kSkinCoatRoughness;
+    }
   }
   return s;
 }
@@ -206,13 +222,14 @@ int main(int argc, char** argv) {
   shot.render.spp = spp;
   const Rgb mean =
       mean_albedo(config, cache, std::string(kSourceDir) + "/examples/06_painted_head/tex/albedo.<UDIM>.png");
-  const Shot albedo_only = constant_inputs(shot, mean, true);
-  const Shot constant = constant_inputs(shot, mean, false);
+  const Shot constant = with_painted(shot, mean, {});
+  const Shot albedo_only = with_painted(shot, mean, {true, false, false});
+  const Shot albedo_bump = with_painted(shot, mean, {true, true, false});
   render(constant, config, cache, threads);  // warm-up: meshes, conversions, caches
   render(shot, config, cache, threads);
   // why: the machine may be shared: each variant is rendered `repeats` times, interleaved,
   // and its fastest render counts.
-  RenderFigures c, a, t;
+  RenderFigures c, a, b, t;
   for (int r = 0; r < repeats; ++r) {
     auto keep_min = [](RenderFigures& best, RenderFigures f) {
       const double cpu = best.cpu_seconds == 0 ? f.cpu_seconds : std::min(best.cpu_seconds, f.cpu_seconds);
@@ -221,24 +238,27 @@ int main(int argc, char** argv) {
     };
     keep_min(c, render(constant, config, cache, threads));
     keep_min(a, render(albedo_only, config, cache, threads));
+    keep_min(b, render(albedo_bump, config, cache, threads));
     keep_min(t, render(shot, config, cache, threads));
   }
   const double samples = double(w) * h * spp;
   std::printf("painted head %dx%d at %d spp (fastest of %d renders each):\n", w, h, spp, repeats);
-  std::printf("  constant inputs:        %7.3f s  1.000x  (CPU %7.3f s  1.000x)\n", c.seconds, c.cpu_seconds);
-  std::printf("  albedo texture:         %7.3f s  %.3fx  (CPU %7.3f s  %.3fx)  %6.2f M lookups/s (%.2f per sample)\n",
-              a.seconds, a.seconds / c.seconds, a.cpu_seconds, a.cpu_seconds / c.cpu_seconds,
-              double(a.lookups) / a.seconds * 1e-6, double(a.lookups) / samples);
-  std::printf("  albedo + bump textures: %7.3f s  %.3fx  (CPU %7.3f s  %.3fx)  %6.2f M lookups/s (%.2f per sample), "
-              "peak cache %.1f MiB\n",
-              t.seconds, t.seconds / c.seconds, t.cpu_seconds, t.cpu_seconds / c.cpu_seconds,
-              double(t.lookups) / t.seconds * 1e-6, double(t.lookups) / samples,
-              double(t.stats.cache_memory_peak_bytes) / (1 << 20));
+  std::printf("  constant inputs:          %7.3f s  1.000x  (CPU %7.3f s  1.000x)\n", c.seconds, c.cpu_seconds);
+  auto line = [&](const char* name, const RenderFigures& f, bool peak) {
+    std::printf("  %-24s %7.3f s  %.3fx  (CPU %7.3f s  %.3fx)  %6.2f M lookups/s (%.2f per sample)", name, f.seconds,
+                f.seconds / c.seconds, f.cpu_seconds, f.cpu_seconds / c.cpu_seconds,
+                double(f.lookups) / f.seconds * 1e-6, double(f.lookups) / samples);
+    if (peak) std::printf(", peak cache %.1f MiB", double(f.stats.cache_memory_peak_bytes) / (1 << 20));
+    std::printf("\n");
+  };
+  line("albedo texture:", a, false);
+  line("albedo + bump textures:", b, false);
+  line("+ coat roughness (shot):", t, true);
   if (!head_only) {
     Shot small = shot;
     small.render.texture_cache_mb = 16;  // the smallest bound a shot accepts
     RenderFigures f = render(small, config, cache, threads);
-    std::printf("  albedo + bump, render.texture_cache_mb 16: %7.3f s, peak cache memory %.1f MiB (bound %d MiB), "
+    std::printf("  the shot, render.texture_cache_mb 16: %7.3f s, peak cache memory %.1f MiB (bound %d MiB), "
                 "%.1f MiB read from disk\n",
                 f.seconds, double(f.stats.cache_memory_peak_bytes) / (1 << 20), f.stats.cache_mb,
                 double(f.stats.bytes_read) / (1 << 20));

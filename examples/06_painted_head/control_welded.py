@@ -7,9 +7,9 @@ surface is split:
   welded.json   the four welded into one mesh (shared vertices: no cut at all; each face
                 keeps its own UVs, so the paint is looked up as before).
 
-Every skin material is made the shot's `skin` (the lips' own coat roughness would otherwise
-change the picture at their cut). The textures are kept; `--constant` replaces the albedo by
-a constant and drops the bump.
+Every skin material is made the shot's `skin` (all three are alike but for their names; the
+lips' glossier coat is painted in their roughness texture). The textures are kept;
+`--constant` replaces the albedo and the coat roughness by constants and drops the bump.
 
 Render both at the same settings and compare them: wherever the cut itself changed the
 image, they differ. `dermis seams objects.json` measures the cuts of a surface whose render
@@ -92,8 +92,10 @@ def main():
     # why: a texture path is relative to the shot; these shots live elsewhere.
     for key in ("albedo", "bump"):
         skin[key]["texture"] = os.path.join(HERE, skin[key]["texture"])
+    skin["coat"]["roughness"]["texture"] = os.path.join(HERE, skin["coat"]["roughness"]["texture"])
     if constant:
         skin["albedo"] = [0.56, 0.33, 0.25]
+        skin["coat"]["roughness"] = 0.38
         skin["bump_scale"] = 0
     for name in ("ears", "lips"):
         shot["materials"][name] = json.loads(json.dumps(skin))

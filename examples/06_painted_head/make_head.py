@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes the painted head of examples/06_painted_head: four meshes cut from one
-surface (head, ear_l, ear_r, lips) and its UDIM albedo and bump paint.
+surface (head, ear_l, ear_r, lips) and its UDIM albedo, bump and coat roughness paint.
 
 The head is a (longitude, latitude) grid over a shaped ellipsoid; the ears and the lips are
 rectangles of that grid, cut out of the head as separate meshes. Every mesh takes its
@@ -174,8 +174,7 @@ def paint(lon, lat):
     blush += 0.8 * ear_weight(lon, lat)
     col = [col[0] * (1 + 0.18 * blush), col[1] * (1 - 0.12 * blush), col[2] * (1 - 0.08 * blush)]
     # Lips: red within a soft-edged ellipse around the mouth.
-    e = (lon / 0.3) ** 2 + ((lat + 0.505) / 0.085) ** 2
-    lip = 1 - smoothstep(0.75, 1.05, e)
+    lip = lip_mask(lon, lat)
     col = [c * (1 - lip) + l * lip for c, l in zip(col, (0.42, 0.1, 0.1))]
     # Eyebrows and painted eyes.
     for side in (-1, 1):
@@ -196,10 +195,22 @@ def height(lon, lat):
     h = 0.5 + 0.5 * (fbm(d, 24.0, 41, 2) - 0.5)
     forehead = smoothstep(0.3, 0.4, lat) * smoothstep(0.75, 0.6, lat) * gauss(lon, 0.5)
     h += 0.2 * forehead * math.sin(lat * 90)
-    e = (lon / 0.3) ** 2 + ((lat + 0.505) / 0.085) ** 2
-    lip = 1 - smoothstep(0.75, 1.05, e)
+    lip = lip_mask(lon, lat)
     h -= 0.25 * lip * abs(math.sin(lon * 55)) ** 4
     return min(1.0, max(0.0, h))
+
+
+def lip_mask(lon, lat):
+    """1 on the lips, 0 off them, with a soft edge (the paint's red and the glossier coat)."""
+    e = (lon / 0.3) ** 2 + ((lat + 0.505) / 0.085) ** 2
+    return 1 - smoothstep(0.75, 1.05, e)
+
+
+def coat_roughness(lon, lat):
+    """The coat's roughness: 0.38 on the skin, 0.28 on the glossier lips. Painted rather than
+    given per mesh: the lips' mesh reaches well beyond the lips, and a roughness that
+    changed at the cut would put a real edge (a highlight's) along it."""
+    return 0.38 - 0.10 * lip_mask(lon, lat)
 
 
 def encode_srgb(v):
@@ -366,9 +377,12 @@ def main():
 
             albedo = os.path.join(tmp, "albedo.%d.ppm" % tile)
             bump = os.path.join(tmp, "bump.%d.pgm" % tile)
+            rough = os.path.join(tmp, "roughness.%d.pgm" % tile)
             write_image(albedo, w, h, lambda x, y: bytes(encode_srgb(c) for c in paint(*params(x, y))), 3)
             write_image(bump, w, h, lambda x, y: bytes([int(round(255 * height(*params(x, y))))]), 1)
-            for src, dst in ((albedo, "albedo.%d.png" % tile), (bump, "bump.%d.png" % tile)):
+            write_image(rough, w, h, lambda x, y: bytes([int(round(255 * coat_roughness(*params(x, y))))]), 1)
+            for src, dst in ((albedo, "albedo.%d.png" % tile), (bump, "bump.%d.png" % tile),
+                             (rough, "roughness.%d.png" % tile)):
                 subprocess.run(["oiiotool", src, "-o", os.path.join(out, "tex", dst)], check=True)
     finally:
         shutil.rmtree(tmp)
