@@ -1,10 +1,11 @@
 // Cost of image textures, measured as ratios in one run:
 //  1. conversion: a 2048 x 2048 8-bit PNG converted into the .tx cache (sRGB -> linear,
 //     half, MIP-mapped) and the same file found in the cache by a second system;
-//  2. the painted head of examples/06_painted_head rendered with its UDIM albedo and bump
-//     textures, with the albedo texture only, and with constant inputs (the paint's mean):
+//  2. the painted head of examples/06_painted_head rendered as shipped (UDIM albedo, bump and
+//     coat roughness textures), with the albedo and bump textures only, with the albedo
+//     texture only, and with constant inputs (the paint's mean albedo, the skin's roughness):
 //     render time ratios (fastest of --repeats interleaved renders) and texture lookups per
-//     second of render; the textured render again with render.texture_cache_mb 16;
+//     second of render; the shot again with render.texture_cache_mb 16;
 //  3. the tile cache bound: random point lookups over the 2048^2 texture (every MIP-0 tile
 //     in turn) with a 16 MiB and a 1024 MiB cache: lookups per second, OIIO's peak cache
 //     memory against the bound, and the bytes read from disk.
