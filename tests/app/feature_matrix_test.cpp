@@ -150,7 +150,8 @@ std::vector<Axis> axes() {
                                                             s.shot["camera"]["shutter"] = {-0.25, 0.25};
                                                           }}}};
   // The textured variants: an image albedo (probe hits read it at their own UVs, blurred
-  // with albedo_blur) and a bump map from the same image, at every motion.
+  // with albedo_blur), a bump map and (subsurface) a coat roughness from the same image, at
+  // every motion.
   const json texture = {{"texture", (assets() / "checker.ppm").string()}, {"wrap", "periodic"}};
   auto subsurface = [texture](bool coat) {
     return [coat, texture](ShotSpec& s) {
@@ -160,7 +161,7 @@ std::vector<Axis> axes() {
                 {"profile", "burley"},
                 {"sss_set", "asset"}};
       if (coat) {
-        m["coat"] = {{"roughness", 0.3}};
+        m["coat"] = {{"roughness", texture}};
         m["albedo"] = texture;
         m["albedo_blur"] = 0.5;
         m["bump"] = texture;
