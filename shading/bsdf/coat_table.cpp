@@ -129,6 +129,7 @@ CoatTable::Slice CoatTable::slice(float roughness, float eta) const {
   float te = (eta_c - eta_node(e0)) / (eta_node(e0 + 1) - eta_node(e0));
   Slice s;
   s.eta = eta_c;
+  s.cell = cell;
   const int idx[4] = {row_index(r0, e0), row_index(r0, e0 + 1), row_index(r0 + 1, e0), row_index(r0 + 1, e0 + 1)};
   const float w[4] = {(1 - tr) * (1 - te), (1 - tr) * te, tr * (1 - te), tr * te};
   double delta_avg = 0;

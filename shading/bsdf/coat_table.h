@@ -43,19 +43,6 @@ class CoatTable {
   /// The process-wide table, built on first use (thread-safe static; about 25 ms).
   static const CoatTable& instance();
 
-  /// Bilinear interpolation weights in (roughness, eta) for one material, cheap enough to
-  /// build per shading point. Fbar is then linear in mu between the nodes.
-  struct Slice {
-    float eta;             ///< the clamped relative index
-    const float* rows[4];  ///< Fbar - F over the mu nodes at the four surrounding (r, eta) nodes
-    float weights[4];      ///< bilinear weights, summing to one
-    /// int_0^1 (1 - Fbar(mu)) 2 mu dmu of what fbar() returns (exact: the closed-form
-    /// hemispherical Fresnel average plus the exact integral of the piecewise-linear
-    /// difference): the cosine-weighted hemispherical transmittance of the coat.
-    float transmittance_avg;
-    /// Interpolated Fbar at cos(theta) = mu (clamped to [0, 1]).
-    float fbar(float mu) const;
-  };
   /// Where a roughness falls among the table's roughness nodes: between node `k` and k + 1,
   /// at the fraction `t` of the way in roughness (slice()'s own interpolation weights).
   /// Anything the slice interpolates (Fbar, and any sum of it weighted by fixed numbers) is
@@ -67,6 +54,20 @@ class CoatTable {
   static RoughnessCell roughness_cell(float roughness);
   /// The roughness of node k in [0, kRoughnessCount).
   static float roughness_node(int k);
+  /// Bilinear interpolation weights in (roughness, eta) for one material, cheap enough to
+  /// build per shading point. Fbar is then linear in mu between the nodes.
+  struct Slice {
+    float eta;             ///< the clamped relative index
+    const float* rows[4];  ///< Fbar - F over the mu nodes at the four surrounding (r, eta) nodes
+    float weights[4];      ///< bilinear weights, summing to one
+    /// int_0^1 (1 - Fbar(mu)) 2 mu dmu of what fbar() returns (exact: the closed-form
+    /// hemispherical Fresnel average plus the exact integral of the piecewise-linear
+    /// difference): the cosine-weighted hemispherical transmittance of the coat.
+    float transmittance_avg;
+    RoughnessCell cell;  ///< where its roughness falls among the nodes (roughness_cell)
+    /// Interpolated Fbar at cos(theta) = mu (clamped to [0, 1]).
+    float fbar(float mu) const;
+  };
   /// Slice for `roughness` (clamped to [0, 1]) and relative index `eta` (clamped to
   /// [kEtaMin, kEtaMax]).
   Slice slice(float roughness, float eta) const;

@@ -1,8 +1,5 @@
 #include "shading/bsdf/dielectric_coat.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include "shading/bsdf/fresnel.h"
 
 namespace dermis {
@@ -17,8 +14,7 @@ float coat_fade(float ior) {
 DielectricCoat::DielectricCoat(float roughness, float ior)
     : ggx_(GgxDistribution::roughness_to_alpha(roughness)),
       slice_(CoatTable::instance().slice(roughness, ior)),
-      weight_(coat_fade(ior)),
-      roughness_(std::clamp(std::isfinite(roughness) ? roughness : 0.0f, 0.0f, 1.0f)) {}
+      weight_(coat_fade(ior)) {}
 
 float DielectricCoat::eval(Vec3 wo, Vec3 wi) const {
   if (!(wo.z > 0 && wi.z > 0)) return 0.0f;

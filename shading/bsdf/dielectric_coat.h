@@ -21,8 +21,8 @@ class DielectricCoat {
   /// clamped to [1, CoatTable::kEtaMax].
   DielectricCoat(float roughness, float ior);
 
-  /// The roughness it was made with, clamped to [0, 1].
-  float roughness() const { return roughness_; }
+  /// Where its roughness falls among the coat table's roughness nodes.
+  CoatTable::RoughnessCell roughness_cell() const { return slice_.cell; }
   /// The index the coat's terms use (at least CoatTable::kEtaMin).
   float eta() const { return slice_.eta; }
   /// The fade weight s (1 unless the index is below CoatTable::kEtaMin).
@@ -51,7 +51,6 @@ class DielectricCoat {
   GgxDistribution ggx_;
   CoatTable::Slice slice_;
   float weight_;
-  float roughness_;
 };
 
 }  // namespace dermis

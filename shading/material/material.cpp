@@ -115,7 +115,7 @@ float Material::coat_exit_normalization(const std::optional<DielectricCoat>& coa
   if (!coat) return 1;
   if (constant_exit_norm_ > 0) return constant_exit_norm_;
   if (!exit_integral_at_nodes_.empty()) {
-    const CoatTable::RoughnessCell cell = CoatTable::roughness_cell(coat->roughness());
+    const CoatTable::RoughnessCell cell = coat->roughness_cell();
     const float k_prime = (1 - cell.t) * exit_integral_at_nodes_[size_t(cell.k)] +
                           cell.t * exit_integral_at_nodes_[size_t(cell.k) + 1];
     return k_prime > 0 ? 1 / k_prime : 1.0f;
