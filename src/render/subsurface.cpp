@@ -193,6 +193,18 @@ void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHi
 /// The shading frame at a probe hit: its own material's bumped normal.
 Frame exit_frame(const ProbeHit& h) { return Frame::from_normal_tangent(h.material->shading_normal(h.sp), h.sp.dpdu); }
 
+/// A probe hit's coat (its own material's, at its own UVs) and the exit lobe's normalization
+/// under it.
+struct ExitCoat {
+  std::optional<DielectricCoat> coat;
+  float normalization = 1;
+};
+ExitCoat exit_coat_of(const ProbeHit& h) {
+  ExitCoat c{h.material->subsurface_coat(h.sp.texture())};
+  c.normalization = h.material->coat_exit_normalization(c.coat);
+  return c;
+}
+
 }  // namespace
 
 Rgb entry_albedo(const ProbeContext& c, const Material& mi, const ShadingPoint& sp) {
@@ -323,9 +335,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
   // coat (a bump and a roughness lookup when painted) are not looked up twice.
   struct ExitAt {
     Frame frame;
-    std::optional<DielectricCoat> coat;
-    float normalization = 1;
-    bool coat_known = false;  ///< coat and normalization looked up (hits with a light sample)
+    std::optional<ExitCoat> coat;  ///< looked up for the hits that take a light sample
   };
   static thread_local std::vector<ExitAt> exits;
   exits.clear();
@@ -335,10 +345,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     const ProbeHit& h = hits[sh.i];
     ExitAt& e = exits.emplace_back();
     e.frame = exit_frame(h);
-    if (h.weight.is_black()) continue;
-    e.coat = h.material->subsurface_coat(h.sp.texture());
-    e.normalization = h.material->coat_exit_normalization(e.coat);
-    e.coat_known = true;
+    if (!h.weight.is_black()) e.coat = exit_coat_of(h);
   }
   for (size_t q = 0; q < shaded.size(); ++q) {
     const Shaded& sh = shaded[q];
@@ -353,7 +360,7 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     float u_light_pick = exit_light_pick(bs, k);
     if (h.weight.is_black()) continue;
     const ExitAt& e = exits[q];
-    ExitLobe exit{h.material->subsurface.boundary, e.coat, e.normalization, p_continue(sh.i)};
+    ExitLobe exit{h.material->subsurface.boundary, e.coat->coat, e.coat->normalization, p_continue(sh.i)};
     // The exit lobe does not depend on wo; (0,0,1) stands in for it.
     Rgb d = sample_direct(s, h.sp, e.frame, exit, {0, 0, 1}, xo.time, u_light_pick, u_light, rays);
     out.direct += d * h.weight * (sh.scale * entry);
@@ -389,16 +396,8 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     return out;
   }
   // f cos / pdf of the cosine-sampled exit lobe is its factor B T n.
-  std::optional<DielectricCoat> exit_coat;
-  float normalization = 1;
-  if (known && known->coat_known) {
-    exit_coat = known->coat;
-    normalization = known->normalization;
-  } else {
-    exit_coat = hj.material->subsurface_coat(hj.sp.texture());
-    normalization = hj.material->coat_exit_normalization(exit_coat);
-  }
-  ExitLobe exit{hj.material->subsurface.boundary, exit_coat, normalization};
+  const ExitCoat coat_j = known && known->coat ? *known->coat : exit_coat_of(hj);
+  ExitLobe exit{hj.material->subsurface.boundary, coat_j.coat, coat_j.normalization};
   out.weight = hj.continuation * (cont_scale * entry * exit.factor(wi.z) / pj);
   out.pdf = p_continue(j) * cosine_hemisphere_pdf(wi.z);
   return out;
