@@ -34,19 +34,19 @@ void Material::finalize() {
   constant_profile_.reset();
   constant_exit_norm_ = 0;
   exit_integral_at_nodes_.clear();
-  if (kind == MaterialKind::subsurface && subsurface.coat && subsurface.coat_roughness.is_constant())
-    constant_exit_norm_ = coat_exit_normalization_exact(subsurface_coat({}));
-  if (kind == MaterialKind::subsurface && subsurface.coat && !subsurface.coat_roughness.is_constant()) {
-    // why at the nodes: the coat's transmittance is interpolated linearly in roughness
-    // between the coat table's nodes (CoatTable::roughness_cell) with weights that do not
-    // depend on mu, so the quadrature over mu below, a fixed weighted sum of it, is linear
-    // in roughness between two nodes too. Its values at the nodes interpolated the same way
-    // are the quadrature at any roughness (to float rounding), without its 64 evaluations
-    // at every probe hit: those made a painted coat roughness cost 1.7x the render time of
-    // examples/06_painted_head.
-    for (int k = 0; k < CoatTable::kRoughnessCount; ++k) {
-      const float norm = coat_exit_normalization_exact(DielectricCoat(CoatTable::roughness_node(k), ior));
-      exit_integral_at_nodes_.push_back(1 / norm);
+  if (kind == MaterialKind::subsurface && subsurface.coat) {
+    if (subsurface.coat_roughness.is_constant()) {
+      constant_exit_norm_ = coat_exit_normalization_exact(subsurface_coat({}));
+    } else {
+      // why at the nodes: the coat's transmittance is interpolated linearly in roughness
+      // between the coat table's nodes (CoatTable::roughness_cell) with weights that do not
+      // depend on mu, so the quadrature over mu (coat_exit_integral), a fixed weighted sum of
+      // it, is linear in roughness between two nodes too. Its values at the nodes
+      // interpolated the same way are the quadrature at any roughness (to float rounding),
+      // without its 64 evaluations at every probe hit: those made a painted coat roughness
+      // cost 1.7x the render time of examples/06_painted_head.
+      for (int k = 0; k < CoatTable::kRoughnessCount; ++k)
+        exit_integral_at_nodes_.push_back(float(coat_exit_integral(DielectricCoat(CoatTable::roughness_node(k), ior))));
     }
   }
   if (kind == MaterialKind::subsurface && albedo.is_constant() && subsurface.scale.is_constant()) {
@@ -125,15 +125,19 @@ float Material::coat_exit_normalization(const std::optional<DielectricCoat>& coa
 
 float Material::coat_exit_normalization_exact(const std::optional<DielectricCoat>& coat) const {
   if (!coat) return 1;
+  const double k_prime = coat_exit_integral(*coat);
+  return k_prime > 0 ? float(1 / k_prime) : 1.0f;
+}
+
+double Material::coat_exit_integral(const DielectricCoat& coat) const {
   // Midpoint rule in mu^2 (uniform in cosine-weighted solid angle): smooth integrand.
   constexpr int kN = 64;
   double sum = 0;
   for (int k = 0; k < kN; ++k) {
     float mu = std::sqrt((float(k) + 0.5f) / kN);
-    sum += double(subsurface.boundary.eval(mu)) * coat->transmittance(mu);
+    sum += double(subsurface.boundary.eval(mu)) * coat.transmittance(mu);
   }
-  double k_prime = sum / kN;
-  return k_prime > 0 ? float(1 / k_prime) : 1.0f;
+  return sum / kN;
 }
 
 Rgb Material::blended_albedo(Rgb a_o, Rgb a_i) const {

@@ -113,6 +113,9 @@ struct Material {
   float coat_exit_normalization_exact(const std::optional<DielectricCoat>& coat) const;
 
  private:
+  /// 2 int_0^1 B(mu) T(mu) mu dmu by a 64-point midpoint rule: the normalization's inverse.
+  double coat_exit_integral(const DielectricCoat& coat) const;
+
   std::optional<RgbProfile> constant_profile_;
   float constant_r75_ = 0;  ///< profile_r75 of constant_profile_
   float constant_exit_norm_ = 0;  ///< cached coat_exit_normalization (0: not cached)
