@@ -107,24 +107,22 @@ float sphere_cone_height(float r, float d2) {
   return sin2 / (1 + safe_sqrt(1 - sin2));
 }
 
-/// The weights at u's four corners (00, 10, 01, 11) of the cosine warp of a rectangle seen
-/// from p by a lobe of normal n: the cosine from n to each corner, at least 0.01 (every
-/// part of the light keeps some density). False when n is zero, or when the four differ by
-/// less than kWarpSpread: the warp would then change little and cost its inversion at
-/// every density evaluation (the choice depends on p, n and the light alone, so sample()
-/// and pdf() make the same one).
-bool corner_cosines(Vec3 p, Vec3 n, Vec3 corner, Vec3 eu, Vec3 ev, double w[4]) {
+/// The weights at u's four corners (00, 10, 01, 11) of the cosine warp of a rectangle `sr`
+/// (solid angle above kMinSolidAngle) seen by a lobe of normal n: the cosine from n to each
+/// corner, at least 0.01 (every part of the light keeps some density). False when n is zero,
+/// or when the four differ by less than kWarpSpread: the warp would then change little and
+/// cost its inversion at every density evaluation (the choice depends on p, n and the light
+/// alone, so sample() and pdf() make the same one).
+bool corner_cosines(const SphericalRectangle& sr, Vec3 n, double w[4]) {
   // why 1.25: on examples/04_subsurface (a 5 x 2.2 light close behind the objects) the warp
   // lowers the variance by 7-14 %; on a light a few of its sizes away (examples/01_demo,
   // bench/cycles) by under 2 % for 3 % more time.
   constexpr double kWarpSpread = 1.25;
   if (!(length_squared(n) > 0)) return false;
-  const Vec3 c[4] = {corner, corner + eu, corner + ev, corner + eu + ev};
+  sr.corner_cosines(n, w);
   double lo = 1e30, hi = 0;
   for (int k = 0; k < 4; ++k) {
-    const Vec3 d = c[k] - p;
-    const float l = length(d);
-    w[k] = l > 0 ? std::max(0.01, double(dot(d, n)) / double(l)) : 1.0;
+    w[k] = std::max(0.01, w[k]);
     if (!std::isfinite(w[k])) return false;
     lo = std::min(lo, w[k]);
     hi = std::max(hi, w[k]);
@@ -165,7 +163,7 @@ std::optional<LightSample> Light::sample(Vec3 p, Vec2 u, Vec3 n) const {
         double S = sr.solid_angle();
         if (S >= SphericalRectangle::kMinSolidAngle) {
           double u1 = u.x, u2 = u.y, warp = 1, cw[4];
-          if (corner_cosines(p, n, corner_, eu_, ev_, cw)) {
+          if (corner_cosines(sr, n, cw)) {
             sample_bilinear(u1, u2, cw);
             warp = bilinear_pdf(u1, u2, cw);
           }
@@ -234,7 +232,7 @@ float Light::pdf(Vec3 p, Vec3 wi, float t, Vec3 n) const {
         double S = sr.solid_angle();
         if (S >= SphericalRectangle::kMinSolidAngle) {
           double cw[4], u1, u2;
-          if (corner_cosines(p, n, corner_, eu_, ev_, cw) && sr.invert(wi, u1, u2))
+          if (corner_cosines(sr, n, cw) && sr.invert(wi, u1, u2))
             return float(bilinear_pdf(u1, u2, cw) / S);
           return float(1 / S);
         }

@@ -52,11 +52,17 @@ SphericalRectangle::SphericalRectangle(Vec3 o, const Edges& e) {
   z0_ = z0;
   S_ = 0;
   if (!(z0 < 0)) return;  // o in the plane: the rectangle is seen edge-on
-  S_ = solid_angle_of(x0_, x1_, y0_, y1_, z0, &l00_, &l01_);
+  S_ = solid_angle_of(x0_, x1_, y0_, y1_, z0, l_);
 }
 
-double SphericalRectangle::solid_angle_of(double x0, double x1, double y0, double y1, double z0, double* l00_out,
-                                          double* l01_out) {
+void SphericalRectangle::corner_cosines(Vec3 n, double c[4]) const {
+  const double nx = n.x * x_.x + n.y * x_.y + n.z * x_.z, ny = n.x * y_.x + n.y * y_.y + n.z * y_.z;
+  const double nz = n.x * z_.x + n.y * z_.y + n.z * z_.z;
+  const double xs[4] = {x0_, x1_, x0_, x1_}, ys[4] = {y0_, y0_, y1_, y1_};
+  for (int k = 0; k < 4; ++k) c[k] = (xs[k] * nx + ys[k] * ny + z0_ * nz) / l_[k];
+}
+
+double SphericalRectangle::solid_angle_of(double x0, double x1, double y0, double y1, double z0, double* l) {
   // The solid angle as two triangles by Van Oosterom and Strackee's formula ("The Solid
   // Angle of a Plane Triangle", IEEE TBME 1983): tan(W/2) = |a.(b x c)| /
   // (abc + (a.b)c + (a.c)b + (b.c)a); no acos and no cancellation for small angles. In the
@@ -65,8 +71,7 @@ double SphericalRectangle::solid_angle_of(double x0, double x1, double y0, doubl
   // just above the light).
   const double l00 = std::sqrt(x0 * x0 + y0 * y0 + z0 * z0), l01 = std::sqrt(x0 * x0 + y1 * y1 + z0 * z0);
   const double l10 = std::sqrt(x1 * x1 + y0 * y0 + z0 * z0), l11 = std::sqrt(x1 * x1 + y1 * y1 + z0 * z0);
-  if (l00_out) *l00_out = l00;
-  if (l01_out) *l01_out = l01;
+  if (l) l[0] = l00, l[1] = l10, l[2] = l01, l[3] = l11;
   auto dotd = [&](double ax, double ay, double bx, double by) { return ax * bx + ay * by + z0 * z0; };
   // Triangle (v00, v10, v11): v00 . (v10 x v11) = z0 (x1 - x0)(y1 - y0) up to sign; the same
   // for (v00, v11, v01).
@@ -116,7 +121,7 @@ Vec3 SphericalRectangle::sample(double u1, double u2) const {
   // (x0, y0), over the same product (no square root of a difference).
   const double i23 = 1 / (l2 * l3), i30 = 1 / (l3 * l0);
   const double c2 = std::clamp(x0_ * y1_ * i23, -1.0, 1.0), c3 = std::clamp(-x0_ * y0_ * i30, -1.0, 1.0);
-  const double s2 = std::min(std::abs(z0_) * l01_ * i23, 1.0), s3 = std::min(std::abs(z0_) * l00_ * i30, 1.0);
+  const double s2 = std::min(std::abs(z0_) * l_[2] * i23, 1.0), s3 = std::min(std::abs(z0_) * l_[0] * i30, 1.0);
   const double cos_k = c2 * c3 - s2 * s3, sin_k = -(s2 * c3 + c2 * s3);
   const double i0 = 1 / l0;
   const double b0 = -y0_ * i0, b1 = y1_ / l2;  // n0.z, n2.z

@@ -54,22 +54,27 @@ class SphericalRectangle {
   /// rectangle on the x0 side of the point, over S; u2 the point's place between the edges
   /// in the sine of its elevation. False when d does not reach the plane.
   bool invert(Vec3 d, double& u1, double& u2) const;
+  /// The cosines between `n` and the directions from o to the corners, in the order
+  /// corner, corner + edge_u, corner + edge_v, corner + both (from the corner distances the
+  /// solid angle already has). Only meaningful when solid_angle() > 0.
+  void corner_cosines(Vec3 n, double c[4]) const;
 
  private:
   struct D3 {
     double x, y, z;
   };
   /// The solid angle of [x0, x1] x [y0, y1] at height z0 < 0 in the local frame; the
-  /// distances from o to the corners (x0, y0) and (x0, y1) into l00, l01 when asked.
-  static double solid_angle_of(double x0, double x1, double y0, double y1, double z0, double* l00 = nullptr,
-                               double* l01 = nullptr);
+  /// distances from o to the corners (00, 10, 01, 11) into l[4] when asked.
+  static double solid_angle_of(double x0, double x1, double y0, double y1, double z0, double* l = nullptr);
   /// The sines of the elevations of the y0 and y1 edges seen along the segment at x, whose
   /// squared distance from o is dd2 = x^2 + z0^2: u2's ends, for sample() and invert() alike.
   void edge_sines(double dd2, double& h0, double& h1) const;
   D3 o_, x_, y_, z_;  // origin and the rectangle's local frame (z points away from o)
   double x0_, x1_, y0_, y1_, z0_;
   double S_;
-  double l00_ = 0, l01_ = 0;  ///< |(x0, y0, z0)|, |(x0, y1, z0)|: sample()'s sines
+  /// |(x0|x1, y0|y1, z0)|, the distances to the corners (00, 10, 01, 11): sample()'s sines
+  /// and corner_cosines().
+  double l_[4] = {0, 0, 0, 0};
 };
 
 }  // namespace dermis
