@@ -31,6 +31,10 @@ float blend(float a, float b, float t) {
 }  // namespace
 
 void Material::finalize() {
+  const FloatInput* rough = coat_roughness_input();
+  const Texture* inputs[3] = {albedo.texture.get(), bump.texture.get(), rough ? rough->texture.get() : nullptr};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) joins_[i][j] = i != j && inputs[i] && inputs[j] && inputs[i]->joins(*inputs[j]);
   constant_profile_.reset();
   constant_exit_norm_ = 0;
   exit_integral_at_nodes_.clear();
@@ -63,16 +67,27 @@ float Material::profile_r75_of(const RgbProfile& profile) const {
 
 Rgb Material::albedo_at(const TextureContext& ctx) const { return clamp_albedo(albedo.eval(ctx)); }
 
-Vec3 Material::shading_normal(const ShadingPoint& sp) const {
-  if (!has_bump() || !sp.has_uv_derivatives) return sp.ns;
-  // Forward differences over half the footprint (pbrt-v4's BumpMap uses the same spacing).
+namespace {
+
+/// The step of the bump's forward differences: half the footprint (pbrt-v4's BumpMap uses
+/// the same spacing).
+Vec2 bump_step(const ShadingPoint& sp) {
   float du = 0.5f * (std::abs(sp.duvdx.x) + std::abs(sp.duvdy.x));
   float dv = 0.5f * (std::abs(sp.duvdx.y) + std::abs(sp.duvdy.y));
   // why: a zero footprint (or an exactly aligned one) would divide by zero.
-  du = std::max(du, 1.0f / 2048);
-  dv = std::max(dv, 1.0f / 2048);
+  return {std::max(du, 1.0f / 2048), std::max(dv, 1.0f / 2048)};
+}
+
+}  // namespace
+
+Vec3 Material::shading_normal(const ShadingPoint& sp) const {
+  if (!has_bump() || !sp.has_uv_derivatives) return sp.ns;
   Vec2 grad;
-  bump.eval_gradient(sp.texture(), {du, dv}, grad);
+  bump.eval_gradient(sp.texture(), bump_step(sp), grad);
+  return bumped_normal(sp, grad);
+}
+
+Vec3 Material::bumped_normal(const ShadingPoint& sp, Vec2 grad) const {
   const float dhdu = bump_scale * grad.x, dhdv = bump_scale * grad.y;
   Vec3 n = cross(sp.dpdu + sp.ns * dhdu, sp.dpdv + sp.ns * dhdv);
   float l = length(n);
@@ -83,7 +98,52 @@ Vec3 Material::shading_normal(const ShadingPoint& sp) const {
   return dot(n, sp.ns) < 0 ? -n : n;
 }
 
+const FloatInput* Material::coat_roughness_input() const {
+  if (kind == MaterialKind::coated_diffuse) return &roughness;
+  if (kind == MaterialKind::subsurface && subsurface.coat) return &subsurface.coat_roughness;
+  return nullptr;
+}
+
+Material::PointInputs Material::inputs_at(const ShadingPoint& sp, unsigned which) const {
+  const FloatInput* rough = coat_roughness_input();
+  PointInputs in{albedo.value, sp.ns, rough ? rough->value : 0.0f};
+  const TextureContext ctx = sp.texture();
+  float a[3] = {0, 0, 0}, h = 0, r = 0;
+  Vec2 grad{0, 0};
+  TextureRequest req[3];
+  int slot[3];
+  int n = 0;
+  if ((which & kAlbedo) && albedo.texture) slot[n] = 0, req[n++] = {albedo.texture.get(), 3, a};
+  const bool bumped = (which & kNormal) && has_bump() && sp.has_uv_derivatives;
+  if (bumped) slot[n] = 1, req[n++] = {bump.texture.get(), 1, &h, &grad, bump_step(sp)};
+  if ((which & kRoughness) && rough && rough->texture) slot[n] = 2, req[n++] = {rough->texture.get(), 1, &r};
+  bool done[3] = {false, false, false};
+  for (int i = 0; i < n; ++i) {
+    if (done[i]) continue;
+    TextureRequest group[3];
+    int k = 0;
+    group[k++] = req[i];
+    for (int j = i + 1; j < n; ++j)
+      if (!done[j] && joins_[slot[i]][slot[j]]) group[k++] = req[j], done[j] = true;
+    if (k == 1)
+      Texture::lookup_one(ctx, group[0]);
+    else
+      group[0].texture->lookup_joint(ctx, group, k);
+  }
+  if ((which & kAlbedo) && albedo.texture) in.albedo = Rgb(a[0], a[1], a[2]);
+  in.albedo = clamp_albedo(in.albedo);
+  if (bumped) in.normal = bumped_normal(sp, grad);
+  if ((which & kRoughness) && rough && rough->texture) in.roughness = r;
+  in.roughness = std::clamp(in.roughness, 0.0f, 1.0f);
+  return in;
+}
+
 Bsdf Material::bsdf(const TextureContext& ctx) const { return bsdf(ctx, albedo_at(ctx)); }
+
+Bsdf Material::bsdf(const PointInputs& in) const {
+  if (kind == MaterialKind::coated_diffuse) return Bsdf::coated_diffuse(in.albedo, in.roughness, ior);
+  return Bsdf::diffuse(in.albedo);
+}
 
 Bsdf Material::bsdf(const TextureContext& ctx, Rgb a) const {
   if (kind == MaterialKind::coated_diffuse)
@@ -104,6 +164,11 @@ RgbProfile Material::profile_at(const TextureContext& ctx, Rgb a) const {
 void Material::set_channel_weights(RgbProfile& profile) const {
   if (subsurface.options.channel_weights == ChannelWeights::spread && subsurface.options.channels == ProbeChannels::mis)
     profile.channel_weight = spread_channel_weights(profile);
+}
+
+std::optional<DielectricCoat> Material::subsurface_coat_at(float roughness) const {
+  if (kind != MaterialKind::subsurface || !subsurface.coat) return std::nullopt;
+  return DielectricCoat(std::clamp(roughness, 0.0f, 1.0f), ior);
 }
 
 std::optional<DielectricCoat> Material::subsurface_coat(const TextureContext& ctx) const {

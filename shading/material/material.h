@@ -75,7 +75,24 @@ struct Material {
   /// constant). Call once after filling the fields.
   void finalize();
 
+  /// What shading reads of a material at one point (inputs_at).
+  struct PointInputs {
+    Rgb albedo;             ///< albedo_at
+    Vec3 normal;            ///< shading_normal
+    float roughness = 0;    ///< the coat's roughness in [0, 1] (coat_roughness_input), 0 without a coat
+  };
+  /// Which of them inputs_at looks up (the others keep their constants: albedo.value, sp.ns).
+  static constexpr unsigned kAlbedo = 1, kNormal = 2, kRoughness = 4, kAllInputs = 7;
+
   bool is_subsurface() const { return kind == MaterialKind::subsurface; }
+  /// The roughness input of the material's coat: the subsurface coat's, coated_diffuse's
+  /// own, or null (no coat).
+  const FloatInput* coat_roughness_input() const;
+  /// The inputs `which` at a point, each exactly as albedo_at, shading_normal and
+  /// coat_roughness_input()->eval give it, but the painted ones looked up jointly where
+  /// their textures allow (Texture::joins: one UDIM tile, MIP level and set of filter
+  /// weights for all of them, computed once).
+  PointInputs inputs_at(const ShadingPoint& sp, unsigned which) const;
   bool has_bump() const { return bump.texture && bump_scale != 0; }
   /// The albedo at a point, each channel clamped to [0, 1].
   Rgb albedo_at(const TextureContext& ctx) const;
@@ -87,6 +104,8 @@ struct Material {
   Bsdf bsdf(const TextureContext& ctx) const;
   /// The same with the albedo at the point already looked up (albedo_at(ctx)).
   Bsdf bsdf(const TextureContext& ctx, Rgb albedo) const;
+  /// The same with the albedo and the coat's roughness already looked up (inputs_at).
+  Bsdf bsdf(const PointInputs& in) const;
   /// The subsurface profile at a point whose albedo is `albedo` (albedo_at): the cached one
   /// when albedo and scale are constant, else built here (no heap allocation). With
   /// albedo_blur = 1 every channel with a lobe is active, since the probe hits' albedo alone
@@ -103,6 +122,8 @@ struct Material {
   /// A subsurface material's coat at a point (none without `coat`): light enters and leaves
   /// the medium through it, T(mu) at each end.
   std::optional<DielectricCoat> subsurface_coat(const TextureContext& ctx) const;
+  /// The same at a roughness already looked up (PointInputs::roughness).
+  std::optional<DielectricCoat> subsurface_coat_at(float roughness) const;
   /// 1 / (2 int_0^1 B(mu) T(mu) mu dmu) for that coat (1 without one): the exit lobe
   /// B T / pi times this integrates to one over the hemisphere, so a white medium under a
   /// coat returns everything the coat lets in (and the coat reflects the rest). Cached when
@@ -115,6 +136,12 @@ struct Material {
  private:
   /// 2 int_0^1 B(mu) T(mu) mu dmu by a 64-point midpoint rule: the normalization's inverse.
   double coat_exit_integral(const DielectricCoat& coat) const;
+
+  /// The bumped normal from the height's uv gradient (before bump_scale).
+  Vec3 bumped_normal(const ShadingPoint& sp, Vec2 grad) const;
+  /// joins_[i][j]: input i's texture joins input j's (Texture::joins; 0 albedo, 1 bump,
+  /// 2 coat roughness).
+  bool joins_[3][3] = {};
 
   std::optional<RgbProfile> constant_profile_;
   float constant_r75_ = 0;  ///< profile_r75 of constant_profile_

@@ -32,6 +32,18 @@ struct TextureContext {
   TextureFilter filter = TextureFilter::fine;
 };
 
+class Texture;
+
+/// One texture of a joint lookup (Texture::lookup_joint): what is asked of it and where the
+/// answer goes.
+struct TextureRequest {
+  const Texture* texture = nullptr;
+  int channels = 1;      ///< 3: a colour (rgb), 1: a scalar (the first channel)
+  float* out = nullptr;  ///< `channels` values
+  Vec2* grad = nullptr;  ///< when given, the scalar's gradient in uv (scalar_gradient)
+  Vec2 step{};           ///< scalar_gradient's difference step (where the texture needs one)
+};
+
 /// A filtered texture in the renderer's working colour space (scene-linear). Thread-safe:
 /// evaluated concurrently by every render thread; deterministic for a given context.
 class Texture {
@@ -51,6 +63,30 @@ class Texture {
     cv.uv.y += step.y;
     grad = {(scalar(cu) - h) / step.x, (scalar(cv) - h) / step.y};
     return h;
+  }
+  /// Whether `other` can be looked up together with this texture (lookup_joint): image
+  /// textures of one system whose files are laid out alike share their coordinate work.
+  /// This default joins nothing.
+  virtual bool joins(const Texture& other) const {
+    (void)other;
+    return false;
+  }
+  /// Looks up r[0], r[1], ..., r[n - 1] at one context, r[0].texture being this texture and
+  /// every other one joined to it (joins). Each result is exactly what its own rgb, scalar
+  /// or scalar_gradient returns (and counts as one lookup). This default looks each up alone.
+  virtual void lookup_joint(const TextureContext& ctx, const TextureRequest* r, int n) const {
+    for (int k = 0; k < n; ++k) lookup_one(ctx, r[k]);
+  }
+  /// One request alone, through rgb, scalar or scalar_gradient.
+  static void lookup_one(const TextureContext& ctx, const TextureRequest& r) {
+    if (r.channels == 3) {
+      const Rgb c = r.texture->rgb(ctx);
+      r.out[0] = c.r, r.out[1] = c.g, r.out[2] = c.b;
+    } else if (r.grad) {
+      r.out[0] = r.texture->scalar_gradient(ctx, r.step, *r.grad);
+    } else {
+      r.out[0] = r.texture->scalar(ctx);
+    }
   }
 };
 

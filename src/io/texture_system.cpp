@@ -330,7 +330,73 @@ class OiioTexture final : public Texture {
     return v;
   }
 
+  // why alike: the UDIM tile, the kernel, the MIP level, the texel positions and the
+  // weights are then one computation for every file of the lookup (about half of a coarse
+  // lookup's time in a render went to that work and to the call around it).
+  bool joins(const Texture& other) const override {
+    const auto* o = dynamic_cast<const OiioTexture*>(&other);
+    if (!o || o->sys_ != sys_ || o->udim_ != udim_ || o->rows_ != rows_ || o->wrap_ != wrap_ ||
+        o->tiles_.size() != tiles_.size())
+      return false;
+    for (size_t i = 0; i < tiles_.size(); ++i) {
+      if (!tiles_[i] != !o->tiles_[i]) return false;
+      if (!tiles_[i]) continue;
+      if (!files_[i].handle || !o->files_[i].handle || sizes_[i] != o->sizes_[i] ||
+          !texture_tiles::same_levels(files_[i], o->files_[i]))
+        return false;
+    }
+    return true;
+  }
+
+  void lookup_joint(const TextureContext& ctx, const TextureRequest* r, int n) const override {
+    if (n > texture_tiles::kMaxJoint) {
+      Texture::lookup_joint(ctx, r, n);
+      return;
+    }
+    float out[texture_tiles::kMaxJoint][3] = {}, dds[texture_tiles::kMaxJoint] = {},
+          ddt[texture_tiles::kMaxJoint] = {};
+    for (int k = 0; k < n; ++k) sys_->lookups.add();
+    joint(ctx, r, n, out, dds, ddt);
+    for (int k = 0; k < n; ++k) {
+      for (int c = 0; c < r[k].channels; ++c) r[k].out[c] = out[k][c];
+      if (r[k].grad) *r[k].grad = {dds[k], -ddt[k]};
+    }
+  }
+
  private:
+  /// lookup_joint's lookups: the textures of `r` (joined to this one) into out, dds, ddt.
+  void joint(const TextureContext& ctx, const TextureRequest* r, int n, float (*out)[3], float* dds,
+             float* ddt) const {
+    const float u = ctx.uv.x, v = ctx.uv.y;
+    if (!std::isfinite(u) || !std::isfinite(v)) return;
+    size_t tile = 0;
+    float s = u, t = 1.0f - v;  // as lookup()
+    if (udim_) {
+      if (!(u >= 0 && u < 10 && v >= 0 && v < float(rows_))) return;
+      const int iu = int(u), iv = int(v);
+      tile = size_t(iu + 10 * iv);
+      s = u - float(iu);
+      t = 1.0f - (v - float(iv));
+    }
+    if (!tiles_[tile]) return;
+    const PerThread& pt = perthread(*sys_);
+    texture_tiles::Query q[texture_tiles::kMaxJoint];
+    for (int k = 0; k < n; ++k) {
+      const auto& tex = static_cast<const OiioTexture&>(*r[k].texture);
+      q[k] = {&tex.files_[tile], r[k].channels, out[k], r[k].grad ? &dds[k] : nullptr, r[k].grad ? &ddt[k] : nullptr};
+    }
+    const bool coarse = ctx.filter == TextureFilter::coarse, large = !coarse && magnified(ctx, sizes_[tile]);
+    std::string err;
+    const bool ok =
+        coarse  ? texture_tiles::bilinear(q, n, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
+                                          -ctx.duvdy.y, err)
+        : large ? texture_tiles::bicubic(q, n, *pt.memo, wrap_, wrap_, s, t, err)
+                : texture_tiles::filtered(q, n, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
+                                          -ctx.duvdy.y, err);
+    if (!ok)
+      for (int k = 0; k < n; ++k) sys_->record_error(err);
+  }
+
   void lookup(const TextureContext& ctx, int n, float* out, float* dds = nullptr, float* ddt = nullptr) const {
     sys_->lookups.add();
     const float u = ctx.uv.x, v = ctx.uv.y;

@@ -326,18 +326,30 @@ bool gather(const File& f, Memo& memo, Wrap swrap, Wrap twrap, int level, int ix
   return true;
 }
 
-/// One bilinear probe of `level` at (s, t): the first `nc` channels into `v` and the first
-/// channel's derivatives in s and t. False (and `error` set) when a tile cannot be read.
-bool probe(const File& f, Memo& memo, Wrap swrap, Wrap twrap, int level, float s, float t, int nc, float* v,
-           float& dvds, float& dvdt, std::string& error) {
-  memo.begin();  // why: the four texels are read after all their tiles are found
+/// Where a bilinear probe of one level at (s, t) reads: its first texel and the fractions.
+/// Shared by the files of a joint lookup (their levels are alike: same_levels).
+struct ProbeAt {
+  int level = 0;
+  int ix = 0, iy = 0;
+  float fx = 0, fy = 0;
+};
+
+ProbeAt probe_at(const File& f, int level, float s, float t) {
   const Level& L = f.levels[size_t(level)];
   const float x = s * float(L.width) - 0.5f, y = t * float(L.height) - 0.5f;
   const float fx0 = std::floor(x), fy0 = std::floor(y);
-  const float fx = x - fx0, fy = y - fy0;
   // why: far outside [0, 1] (or NaN) the integer texel would overflow; such a point is
   // black or the wrap of an edge texel anyway.
-  const int ix = int(std::clamp(fx0, -1e8f, 1e8f)), iy = int(std::clamp(fy0, -1e8f, 1e8f));
+  return {level, int(std::clamp(fx0, -1e8f, 1e8f)), int(std::clamp(fy0, -1e8f, 1e8f)), x - fx0, y - fy0};
+}
+
+/// One file's bilinear probe at `a`: the first `nc` channels into `v` and the first
+/// channel's derivatives in s and t. False (and `error` set) when a tile cannot be read.
+bool probe(const File& f, Memo& memo, Wrap swrap, Wrap twrap, const ProbeAt& a, int nc, float* v, float& dvds,
+           float& dvdt, std::string& error) {
+  memo.begin();  // why: the four texels are read after all their tiles are found
+  const int level = a.level, ix = a.ix, iy = a.iy;
+  const Level& L = f.levels[size_t(level)];
   const void* p[4] = {nullptr, nullptr, nullptr, nullptr};
   size_t at[4] = {0, 0, 0, 0};
   const size_t nch = size_t(f.channels);
@@ -354,7 +366,7 @@ bool probe(const File& f, Memo& memo, Wrap swrap, Wrap twrap, int level, float s
     return false;
   }
   float dx = 0, dy = 0;
-  with_layout(f.format, nc, [&](auto F, auto NC) { blend<F.value, NC.value>(p, at, fx, fy, v, dx, dy); });
+  with_layout(f.format, nc, [&](auto F, auto NC) { blend<F.value, NC.value>(p, at, a.fx, a.fy, v, dx, dy); });
   dvds = float(L.width) * dx;
   dvdt = float(L.height) * dy;
   return true;
@@ -376,10 +388,28 @@ bool failed(int n, float* out, float* dds, float* ddt) {
   return false;
 }
 
+/// Every query of a joint lookup read as failed (0).
+bool failed(const Query* q, int nq) {
+  for (int k = 0; k < nq; ++k) failed(q[k].n, q[k].out, q[k].dds, q[k].ddt);
+  return false;
+}
+
 }  // namespace
 
-bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
-              float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error) {
+bool same_levels(const File& a, const File& b) {
+  if (a.levels.size() != b.levels.size()) return false;
+  for (size_t i = 0; i < a.levels.size(); ++i) {
+    const Level &x = a.levels[i], &y = b.levels[i];
+    if (x.width != y.width || x.height != y.height || x.tile_width != y.tile_width || x.tile_height != y.tile_height ||
+        x.scale != y.scale)
+      return false;
+  }
+  return true;
+}
+
+bool bilinear(const Query* q, int nq, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
+              float dsdy, float dtdy, std::string& error) {
+  const File& f = *q[0].file;
   const Level& L0 = f.levels[0];
   const float w0 = float(L0.width), h0 = float(L0.height);
   const float ax = dsdx * w0, ay = dtdx * h0, bx = dsdy * w0, by = dtdy * h0;
@@ -388,11 +418,20 @@ bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float 
   const int last = int(f.levels.size()) - 1;
   // A NaN width (a degenerate footprint) stays at the finest level, as `filtered` does.
   while (level < last && w * f.levels[size_t(level)].scale > 1.0f) ++level;
-  float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
-  if (!probe(f, memo, swrap, twrap, level, s, t, std::min(n, f.channels), v, dvds, dvdt, error))
-    return failed(n, out, dds, ddt);
-  finish(f, n, v, dvds, dvdt, out, dds, ddt);
+  const ProbeAt a = probe_at(f, level, s, t);
+  for (int k = 0; k < nq; ++k) {
+    const File& fk = *q[k].file;
+    float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
+    if (!probe(fk, memo, swrap, twrap, a, std::min(q[k].n, fk.channels), v, dvds, dvdt, error)) return failed(q, nq);
+    finish(fk, q[k].n, v, dvds, dvdt, q[k].out, q[k].dds, q[k].ddt);
+  }
   return true;
+}
+
+bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
+              float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error) {
+  const Query q{&f, n, out, dds, ddt};
+  return bilinear(&q, 1, memo, swrap, twrap, s, t, dsdx, dtdx, dsdy, dtdy, error);
 }
 
 namespace {
@@ -429,75 +468,99 @@ void cubic_sum(const void* const p[16], const size_t at[16], const float wx[4], 
 
 }  // namespace
 
-bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, int n, float* out, float* dds,
-             float* ddt, std::string& error) {
+namespace {
+
+/// One file's B-spline of the 4 x 4 texels of level 0 from (ix, iy) with the weights of
+/// both axes (and their derivatives): the first `n` channels asked (Query).
+bool cubic(const Query& q, Memo& memo, Wrap swrap, Wrap twrap, int ix, int iy, const float wx[4], const float wy[4],
+           const float dwx[4], const float dwy[4], std::string& error) {
+  const File& f = *q.file;
+  const int n = q.n;
   memo.begin();  // why: the 16 texels are read after all their tiles are found
   const Level& L = f.levels[0];
-  const float x = s * float(L.width) - 0.5f, y = t * float(L.height) - 0.5f;
-  const float fx0 = std::floor(x), fy0 = std::floor(y);
-  const int ix = int(std::clamp(fx0, -1e8f, 1e8f)) - 1, iy = int(std::clamp(fy0, -1e8f, 1e8f)) - 1;
-  float wx[4], wy[4], dwx[4], dwy[4];
-  bspline(x - fx0, wx, dwx);
-  bspline(y - fy0, wy, dwy);
   const size_t nch = size_t(f.channels);
+  const int nc = std::min(n, f.channels);
+  float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
   if (in_one_tile(L, ix, iy, 4)) {
     // The common case: all 16 texels in one tile, summed row by row (separably).
     int x0 = 0, y0 = 0;
-    const void* q = memo.tile(f, 0, ix, iy, x0, y0, error);
-    if (!q) return failed(n, out, dds, ddt);
-    const int nc = std::min(n, f.channels);
+    const void* p = memo.tile(f, 0, ix, iy, x0, y0, error);
+    if (!p) return false;
     const size_t row = size_t(L.tile_width) * nch, first = texel_index(L, nch, ix, iy, x0, y0);
-    float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
     with_layout(f.format, nc, [&](auto F, auto NC) {
       for (int j = 0; j < 4; ++j) {
         const size_t r = first + size_t(j) * row;
         float sum[4] = {0, 0, 0, 0}, dsum = 0;
         for (int i = 0; i < 4; ++i) {
           const size_t at_i = r + size_t(i) * nch;
-          const float t0 = texel(q, F.value, at_i);
+          const float t0 = texel(p, F.value, at_i);
           sum[0] += wx[i] * t0;
           dsum += dwx[i] * t0;
-          for (int c = 1; c < NC.value; ++c) sum[c] += wx[i] * texel(q, F.value, at_i + size_t(c));
+          for (int c = 1; c < NC.value; ++c) sum[c] += wx[i] * texel(p, F.value, at_i + size_t(c));
         }
         for (int c = 0; c < NC.value; ++c) v[c] += wy[j] * sum[c];
         dx += wy[j] * dsum;
         dy += dwy[j] * sum[0];
       }
     });
-    finish(f, n, v, float(L.width) * dx, float(L.height) * dy, out, dds, ddt);
-    return true;
+  } else {
+    // Across tiles or edges: each texel through its own tile and the wraps.
+    const void* p[16] = {};
+    size_t at[16] = {};
+    if (!gather(f, memo, swrap, twrap, 0, ix, iy, 4, p, at, error)) return false;
+    with_layout(f.format, nc,
+                [&](auto F, auto NC) { cubic_sum<F.value, NC.value>(p, at, wx, wy, dwx, dwy, v, dx, dy); });
   }
-  // Across tiles or edges: each texel through its own tile and the wraps.
-  const void* p[16] = {};
-  size_t at[16] = {};
-  if (!gather(f, memo, swrap, twrap, 0, ix, iy, 4, p, at, error)) return failed(n, out, dds, ddt);
-  const int nc = std::min(n, f.channels);
-  float v[4] = {0, 0, 0, 0}, dx = 0, dy = 0;
-  with_layout(f.format, nc, [&](auto F, auto NC) { cubic_sum<F.value, NC.value>(p, at, wx, wy, dwx, dwy, v, dx, dy); });
-  finish(f, n, v, float(L.width) * dx, float(L.height) * dy, out, dds, ddt);
+  finish(f, n, v, float(L.width) * dx, float(L.height) * dy, q.out, q.dds, q.ddt);
   return true;
 }
 
-bool filtered(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
-              float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error) {
+}  // namespace
+
+bool bicubic(const Query* q, int nq, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, std::string& error) {
+  const Level& L = q[0].file->levels[0];
+  const float x = s * float(L.width) - 0.5f, y = t * float(L.height) - 0.5f;
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const int ix = int(std::clamp(fx0, -1e8f, 1e8f)) - 1, iy = int(std::clamp(fy0, -1e8f, 1e8f)) - 1;
+  float wx[4], wy[4], dwx[4], dwy[4];
+  bspline(x - fx0, wx, dwx);
+  bspline(y - fy0, wy, dwy);
+  for (int k = 0; k < nq; ++k)
+    if (!cubic(q[k], memo, swrap, twrap, ix, iy, wx, wy, dwx, dwy, error)) return failed(q, nq);
+  return true;
+}
+
+bool bicubic(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, int n, float* out, float* dds,
+             float* ddt, std::string& error) {
+  const Query q{&f, n, out, dds, ddt};
+  return bicubic(&q, 1, memo, swrap, twrap, s, t, error);
+}
+
+bool filtered(const Query* q, int nq, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
+              float dsdy, float dtdy, std::string& error) {
   // why: a degenerate footprint (NaN or infinite derivatives) would place the probes at
   // NaN; it reads as a point, and one longer than a million repeats of the texture as that.
   auto sane = [](float& d) { d = std::isfinite(d) ? std::clamp(d, -1e6f, 1e6f) : 0.0f; };
   if (!(std::isfinite(dsdx) && std::isfinite(dtdx) && std::isfinite(dsdy) && std::isfinite(dtdy)))
     dsdx = dtdx = dsdy = dtdy = 0;
   sane(dsdx), sane(dtdx), sane(dsdy), sane(dtdy);
+  const File& f = *q[0].file;
   const Level& L0 = f.levels[0];
   const float w0 = float(L0.width), h0 = float(L0.height);
   const float ax = dsdx * w0, ay = dtdx * h0, bx = dsdy * w0, by = dtdy * h0;
   const float la2 = ax * ax + ay * ay, lb2 = bx * bx + by * by;
-  const int nc = std::min(n, f.channels);
   if (la2 <= 1 && lb2 <= 1) {
     // Both axes within a texel of the finest level: what the general case below computes
     // then (level 0 alone, one probe at (s, t)), without its set-up (a third of such a
     // lookup's time alone in a loop).
-    float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
-    if (!probe(f, memo, swrap, twrap, 0, s, t, nc, v, dvds, dvdt, error)) return failed(n, out, dds, ddt);
-    finish(f, n, v, dvds, dvdt, out, dds, ddt);
+    const ProbeAt a = probe_at(f, 0, s, t);
+    for (int k = 0; k < nq; ++k) {
+      const File& fk = *q[k].file;
+      float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
+      if (!probe(fk, memo, swrap, twrap, a, std::min(q[k].n, fk.channels), v, dvds, dvdt, error))
+        return failed(q, nq);
+      finish(fk, q[k].n, v, dvds, dvdt, q[k].out, q[k].dds, q[k].ddt);
+    }
     return true;
   }
   // The major axis (in s, t and in texels of the finest level) and the footprint's width
@@ -516,24 +579,36 @@ bool filtered(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float 
   const int l1 = std::min(l0 + 1, last);
   // Probes along the major axis, a texel of the finer level (or the width) apart.
   const int probes = std::clamp(int(std::ceil(major / std::max(minor, 1.0f))), 1, int(kMaxAnisotropy));
-  float sum[4] = {0, 0, 0, 0}, sds = 0, sdt = 0;
+  float sum[kMaxJoint][4] = {}, sds[kMaxJoint] = {}, sdt[kMaxJoint] = {};
   for (int i = 0; i < probes; ++i) {
     const float k = (float(i) + 0.5f) / float(probes) - 0.5f;
     const float ps = s + k * ms, pt = t + k * mt;
     for (int j = 0; j < (blend1 > 0 ? 2 : 1); ++j) {
       const float w = j == 0 ? 1.0f - blend1 : blend1;
-      float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
-      if (!probe(f, memo, swrap, twrap, j == 0 ? l0 : l1, ps, pt, nc, v, dvds, dvdt, error))
-        return failed(n, out, dds, ddt);
-      for (int c = 0; c < nc; ++c) sum[c] += w * v[c];
-      sds += w * dvds;
-      sdt += w * dvdt;
+      const ProbeAt a = probe_at(f, j == 0 ? l0 : l1, ps, pt);
+      for (int e = 0; e < nq; ++e) {
+        const File& fe = *q[e].file;
+        const int nc = std::min(q[e].n, fe.channels);
+        float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
+        if (!probe(fe, memo, swrap, twrap, a, nc, v, dvds, dvdt, error)) return failed(q, nq);
+        for (int c = 0; c < nc; ++c) sum[e][c] += w * v[c];
+        sds[e] += w * dvds;
+        sdt[e] += w * dvdt;
+      }
     }
   }
   const float inv = 1.0f / float(probes);
-  for (float& x : sum) x *= inv;
-  finish(f, n, sum, sds * inv, sdt * inv, out, dds, ddt);
+  for (int e = 0; e < nq; ++e) {
+    for (float& x : sum[e]) x *= inv;
+    finish(*q[e].file, q[e].n, sum[e], sds[e] * inv, sdt[e] * inv, q[e].out, q[e].dds, q[e].ddt);
+  }
   return true;
+}
+
+bool filtered(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
+              float dsdy, float dtdy, int n, float* out, float* dds, float* ddt, std::string& error) {
+  const Query q{&f, n, out, dds, ddt};
+  return filtered(&q, 1, memo, swrap, twrap, s, t, dsdx, dtdx, dsdy, dtdy, error);
 }
 
 }  // namespace dermis::texture_tiles

@@ -134,6 +134,34 @@ class Memo {
   int held_count_ = 0;
 };
 
+/// One file of a joint lookup and where its results go: `n` channels into `out`, and the
+/// first channel's derivatives in s and t into `dds`/`ddt` when they are given.
+struct Query {
+  const File* file = nullptr;
+  int n = 1;
+  float* out = nullptr;
+  float* dds = nullptr;
+  float* ddt = nullptr;
+};
+
+/// The most files one joint lookup reads.
+inline constexpr int kMaxJoint = 4;
+
+/// True when two files have the same levels (sizes, tile sizes): a joint lookup computes
+/// the level, the texel positions and the filter weights once for all its files, which
+/// then hold for each of them exactly as if it were looked up alone.
+bool same_levels(const File& a, const File& b);
+
+/// The joint forms of the three kernels below: the files of `q` (1 to kMaxJoint, all with
+/// same_levels as q[0]) looked up at the same coordinates and footprint, each with the
+/// results it would have alone (bit for bit). False (and `error` set) when a tile cannot be
+/// read; every query's results are then 0.
+bool bilinear(const Query* q, int nq, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
+              float dsdy, float dtdy, std::string& error);
+bool filtered(const Query* q, int nq, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
+              float dsdy, float dtdy, std::string& error);
+bool bicubic(const Query* q, int nq, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, std::string& error);
+
 /// One bilinear probe of `f` at (s, t) (OpenImageIO's texture coordinates: t down) with
 /// the footprint's axes (dsdx, dtdx) and (dsdy, dtdy): `n` channels into `out` (a
 /// one-channel file replicated, channels the file lacks 0), and when `dds`/`ddt` are

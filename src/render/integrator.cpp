@@ -133,11 +133,17 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
     if (depth > 0) sp.filter = TextureFilter::coarse;
     const Material& m = s.material(sp.object);
     Vec3 wo = -ray.d;
-    Vec3 n = m.shading_normal(sp);
+    const bool subsurface = m.is_subsurface() && depth < m.subsurface.diffuse_depth;
+    // Once, jointly: the AOVs and the scattering share them; the coat's roughness only where
+    // a coat scatters (deep in a path a subsurface material is a Lambertian).
+    const unsigned wanted = Material::kAlbedo | Material::kNormal |
+                            (depth < set.max_depth && (subsurface || !m.is_subsurface()) ? Material::kRoughness : 0u);
+    const Material::PointInputs in = m.inputs_at(sp, wanted);
+    Vec3 n = in.normal;
     if (dot(n, wo) <= 0) n = sp.ns;  // bumped away from the viewer: keep the smooth normal
     Frame frame = Frame::from_normal_tangent(n, sp.dpdu);
     Vec3 wo_local = frame.to_local(wo);
-    const Rgb albedo = m.albedo_at(sp.texture());  // once: the AOV and the scattering share it
+    const Rgb albedo = in.albedo;
     if (depth == 0) {
       res.alpha = 1;
       res.albedo = albedo;
@@ -148,11 +154,10 @@ PathResult trace_path(const RenderScene& s, const Ray& camera_ray, Sampler& samp
     if (depth >= set.max_depth) break;
     BounceSampler bs(sampler, depth);
     Scatter sc;
-    if (m.is_subsurface() && depth < m.subsurface.diffuse_depth)
-      sc = scatter_subsurface(s, m, sp, albedo, frame, wo_local, cone, bs, res.rays);
+    if (subsurface)
+      sc = scatter_subsurface(s, m, sp, in, frame, wo_local, cone, bs, res.rays);
     else  // deep in a path a subsurface material is shaded as Lambertian with its albedo
-      sc = scatter_bsdf(s, m.bsdf(sp.texture(), albedo), sp, frame, wo_local, bs, depth == 0 && s.camera->blurs(),
-                        res.rays);
+      sc = scatter_bsdf(s, m.bsdf(in), sp, frame, wo_local, bs, depth == 0 && s.camera->blurs(), res.rays);
     if (depth == 0) {
       sss_path = sc.subsurface;
       surface_light = sc.surface_direct;

@@ -191,7 +191,9 @@ void sample_probes(const ProbeContext& c, BounceSampler& bs, std::vector<ProbeHi
 }
 
 /// The shading frame at a probe hit: its own material's bumped normal.
-Frame exit_frame(const ProbeHit& h) { return Frame::from_normal_tangent(h.material->shading_normal(h.sp), h.sp.dpdu); }
+Frame exit_frame(const ProbeHit& h) {
+  return Frame::from_normal_tangent(h.exit_known ? h.exit_normal : h.material->shading_normal(h.sp), h.sp.dpdu);
+}
 
 /// A probe hit's coat (its own material's, at its own UVs) and the exit lobe's normalization
 /// under it.
@@ -200,21 +202,25 @@ struct ExitCoat {
   float normalization = 1;
 };
 ExitCoat exit_coat_of(const ProbeHit& h) {
-  ExitCoat c{h.material->subsurface_coat(h.sp.texture())};
+  ExitCoat c{h.exit_known ? h.material->subsurface_coat_at(h.exit_roughness)
+                          : h.material->subsurface_coat(h.sp.texture())};
   c.normalization = h.material->coat_exit_normalization(c.coat);
   return c;
 }
 
 }  // namespace
 
-Rgb entry_albedo(const ProbeContext& c, const Material& mi, const ShadingPoint& sp) {
-  if (!(c.m.subsurface.albedo_blur > 0)) return c.albedo;
-  return mi.albedo_at(sp.texture());
-}
-
 void add_entry(const ProbeContext& c, const ShadingPoint& sp, const Material& mi, float r, float inv_density,
                uint32_t stream, std::vector<ProbeHit>& out, int channel, float continuation_inv_density) {
-  Rgb base = c.m.blended_albedo(c.albedo, entry_albedo(c, mi, sp)) * c.profile.shape(r);
+  const Rgb shape = c.profile.shape(r);
+  if (shape.is_black()) return;  // every weight below would be 0
+  // The hit's albedo (for the blur), and with every hit shaded its bumped normal and coat
+  // roughness, which its light sample needs: looked up together (Material::inputs_at).
+  const bool blur = c.m.subsurface.albedo_blur > 0;
+  const bool exits = c.options.hits == ProbeHits::all;
+  const unsigned wanted = (blur ? Material::kAlbedo : 0u) | (exits ? Material::kNormal | Material::kRoughness : 0u);
+  const Material::PointInputs in = wanted ? mi.inputs_at(sp, wanted) : Material::PointInputs{};
+  Rgb base = c.m.blended_albedo(c.albedo, blur ? in.albedo : c.albedo) * shape;
   Rgb weight = base * inv_density;
   Rgb continuation = weight;
   if (channel >= 0) {
@@ -223,7 +229,7 @@ void add_entry(const ProbeContext& c, const ShadingPoint& sp, const Material& mi
     continuation = base * continuation_inv_density;
   }
   if (!weight.is_finite() || !continuation.is_finite() || (weight.is_black() && continuation.is_black())) return;
-  out.push_back({sp, &mi, weight, continuation, stream});
+  out.push_back({sp, &mi, weight, continuation, stream, exits, in.normal, in.roughness});
 }
 
 float probe_reach(const RenderScene& s, const Material& m, Vec3 xo) {
@@ -234,11 +240,13 @@ float probe_reach(const RenderScene& s, const Material& m, Vec3 xo) {
   return length(far) * (1 + 1e-3f) + 1e-6f * (length(lo) + length(hi));
 }
 
-Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, Rgb albedo,
-                           const Frame& frame, Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays) {
+Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo,
+                           const Material::PointInputs& in, const Frame& frame, Vec3 wo_local, float cone_width,
+                           BounceSampler& bs, uint64_t& rays) {
   Vec2 u_branch = bs.get(BounceDim::branch);  // y: which hit continues
   TextureContext ctx = xo.texture();
-  std::optional<DielectricCoat> coat = m.subsurface_coat(ctx);
+  const Rgb albedo = in.albedo;
+  std::optional<DielectricCoat> coat = m.subsurface_coat_at(in.roughness);
   float p_coat = coat_probability(coat, wo_local.z, albedo);
   Rgb coat_light = coat ? coat_direct(s, *coat, xo, frame, wo_local, bs, rays) : Rgb{};
   // Coat or subsurface: nested in the probe pair's x, the coat below p_coat (its direction

@@ -51,11 +51,11 @@ struct Scatter {
 /// (RgbProfile::truncated, when it is less than the profile's Rmax).
 float probe_reach(const RenderScene& s, const Material& m, Vec3 xo);
 
-/// Scatter at a subsurface material's shading point xo, whose albedo is `albedo`
-/// (m.albedo_at(xo.texture()), looked up once by the caller). `frame` is the (bumped) shading
+/// Scatter at a subsurface material's shading point xo, whose albedo and coat roughness are
+/// `in` (m.inputs_at, looked up once by the caller). `frame` is the (bumped) shading
 /// frame at xo and `wo_local` the outgoing direction in it; `cone_width` is the pixel
 /// footprint's width at xo (the probe hits' texture filter).
-Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo, Rgb albedo,
-                           const Frame& frame, Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays);
+Scatter scatter_subsurface(const RenderScene& s, const Material& m, const ShadingPoint& xo,
+                           const Material::PointInputs& in, const Frame& frame, Vec3 wo_local, float cone_width, BounceSampler& bs, uint64_t& rays);
 
 }  // namespace dermis

@@ -36,6 +36,11 @@ struct ProbeHit {
   /// stratification).
   uint32_t stream = 0;
   static constexpr uint32_t kHitStreams = 64;
+  /// With every hit shaded (ProbeHits::all): its bumped normal (Material::shading_normal)
+  /// and coat roughness, looked up with its albedo (add_entry); else looked up when needed.
+  bool exit_known = false;
+  Vec3 exit_normal;
+  float exit_roughness = 0;
 };
 
 /// What every probe of one shading point shares.
@@ -64,15 +69,12 @@ inline float first_probe_x(const ProbeContext& c, float x) {
   return c.u1_lo > 0 ? std::min((x - c.u1_lo) / (1 - c.u1_lo), kOneMinusEpsilon) : x;
 }
 
-/// A(xi) of a probe hit `sp` (material `mi`) for the BSSRDF of context `c`, through the
-/// hit's own (coarse) texture context; not looked up at all when xo's albedo_blur is 0 (the
-/// blend then ignores it: c.albedo is returned).
-Rgb entry_albedo(const ProbeContext& c, const Material& mi, const ShadingPoint& sp);
-
 /// Appends the entry point `sp` (material `mi`, at distance r from xo) found with
 /// `inv_density`, the factor that turns the integrand into its estimate (1 / pdf and MIS
 /// weight), to `out` with weight A(xo, xi) R(r) inv_density: the one definition of a hit's
 /// weight for both estimators. Nothing is appended when that weight is zero or not finite.
+/// A(xi) is looked up through the hit's own (coarse) texture context, and not at all when
+/// xo's albedo_blur is 0 (the blend then ignores it).
 /// `channel` >= 0 (the probes of `each` channels): `weight` estimates that channel alone (the
 /// others 0) and `continuation` every channel with `continuation_inv_density` instead.
 void add_entry(const ProbeContext& c, const ShadingPoint& sp, const Material& mi, float r, float inv_density,

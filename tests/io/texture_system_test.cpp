@@ -15,6 +15,8 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <random>
+#include <cstring>
 #include <thread>
 
 #include "src/core/error.h"
@@ -599,6 +601,87 @@ TEST(TextureSystem, AUdimSetChecksTheCachesLayoutOncePerLayout) {
   EXPECT_EQ(sys.stats().oiio_filtered, 0);
   EXPECT_NEAR(paint->rgb({{2.5f, 1.5f}, {}, {}}).r, 13.0f / 17.0f, 3e-3);  // 1013 (8-bit)
   EXPECT_NEAR(grey->scalar({{1.5f, 0.5f}, {}, {}}), 0.5f, 3e-3);   // 1002 (8-bit)
+}
+
+/// A UDIM tile of `w` x `h` texels and `nch` channels with a pattern of its own (`seed`).
+void write_pattern_tile(const TempDir& dir, const std::string& stem, int tile, int w, int h, int nch, int seed,
+                        OIIO::TypeDesc type = OIIO::TypeDesc::UINT8) {
+  std::vector<float> px(size_t(w) * size_t(h) * size_t(nch));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < nch; ++c)
+        px[(size_t(y) * size_t(w) + size_t(x)) * size_t(nch) + size_t(c)] =
+            0.5f + 0.5f * std::sin(0.23f * float(x * (c + 1) + seed) + 0.17f * float(y * (seed + 2)) + float(tile));
+  write_image(dir / (stem + "." + std::to_string(tile) + ".png"), w, h, nch, px, type);
+}
+
+TEST(TextureSystem, JointLookupsEqualTheLookupsOneByOneBitForBit) {
+  // A point's albedo, bump and coat roughness are looked up together when their files are
+  // laid out alike (Texture::joins): one UDIM tile, kernel, MIP level and set of weights for
+  // all. Each result must be exactly the one the texture gives alone, with every kernel
+  // (coarse, magnified bicubic, fine within a texel, anisotropic across levels), across
+  // tile edges and wraps, and each counts as one lookup.
+  TempDir dir;
+  for (int tile : {1001, 1002, 1011}) {
+    write_pattern_tile(dir, "albedo", tile, 96, 80, 3, 1);
+    write_pattern_tile(dir, "bump", tile, 96, 80, 1, 2, OIIO::TypeDesc::UINT16);
+    write_pattern_tile(dir, "rough", tile, 96, 80, 1, 3);
+    write_pattern_tile(dir, "small", tile, 48, 80, 1, 4);  // other levels: never joined
+  }
+  write_pattern_tile(dir, "gap", 1001, 96, 80, 1, 5);  // other tiles present: never joined
+  write_pattern_tile(dir, "gap", 1002, 96, 80, 1, 5);
+  write_pattern_tile(dir, "gap", 1012, 96, 80, 1, 5);
+  TextureSystem sys(options(dir));
+  auto albedo = sys.open(image(dir / "albedo.<UDIM>.png", "Raw"));
+  auto bump = sys.open(image(dir / "bump.<UDIM>.png", "Raw"));
+  auto rough = sys.open(image(dir / "rough.<UDIM>.png", "Raw"));
+  auto small = sys.open(image(dir / "small.<UDIM>.png", "Raw"));
+  auto gap = sys.open(image(dir / "gap.<UDIM>.png", "Raw"));
+  // One file each, mirrored (UDIM tiles are filtered within themselves, whatever the wrap).
+  auto m_albedo = sys.open(image(dir / "albedo.1002.png", "Raw", TextureWrap::Mirror));
+  auto m_bump = sys.open(image(dir / "bump.1002.png", "Raw", TextureWrap::Mirror));
+  auto m_rough = sys.open(image(dir / "rough.1002.png", "Raw", TextureWrap::Mirror));
+  auto clamped = sys.open(image(dir / "rough.1002.png", "Raw", TextureWrap::Clamp));
+  EXPECT_TRUE(albedo->joins(*bump));
+  EXPECT_TRUE(bump->joins(*rough));
+  EXPECT_TRUE(m_albedo->joins(*m_rough));
+  EXPECT_FALSE(albedo->joins(*small));
+  EXPECT_FALSE(albedo->joins(*gap));
+  EXPECT_FALSE(albedo->joins(*m_albedo));  // a UDIM set and one file
+  EXPECT_FALSE(m_albedo->joins(*clamped));  // another wrap
+  TextureSystem other(options(dir));
+  EXPECT_FALSE(albedo->joins(*other.open(image(dir / "bump.<UDIM>.png", "Raw"))));  // another system
+
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> uu(-0.05f, 2.0f), vv(-0.05f, 1.999f), e(-1, 1);
+  int points = 0;
+  const uint64_t before = sys.lookups();
+  for (int i = 0; i < 8000; ++i) {
+    const bool udim = i % 2 == 0;
+    const Texture *ta = udim ? albedo.get() : m_albedo.get(), *tb = udim ? bump.get() : m_bump.get(),
+                  *tr = udim ? rough.get() : m_rough.get();
+    // Footprints from a hundredth of a texel (magnified) to tens of texels, stretched.
+    const float scale = std::pow(10.0f, -4 + 3.5f * float(i % 100) / 100.0f);
+    TextureContext c{{uu(rng), vv(rng)},
+                     {scale * e(rng), scale * e(rng)},
+                     {scale * 0.2f * e(rng), scale * e(rng)},
+                     i % 3 == 0 ? TextureFilter::coarse : TextureFilter::fine};
+    if (i % 7 == 0) c.uv = {std::round(c.uv.x * 4) / 4, std::round(c.uv.y * 4) / 4};  // tile and texel edges
+    float a[3], h, r;
+    Vec2 g;
+    const TextureRequest req[3] = {{ta, 3, a}, {tb, 1, &h, &g, {}}, {tr, 1, &r}};
+    ta->lookup_joint(c, req, 3);
+    const Rgb a1 = ta->rgb(c);
+    Vec2 g1;
+    const float h1 = tb->scalar_gradient(c, {}, g1), r1 = tr->scalar(c);
+    ASSERT_EQ(std::memcmp(a, &a1, sizeof a), 0) << i;
+    ASSERT_EQ(std::memcmp(&h, &h1, sizeof h), 0) << i;
+    ASSERT_EQ(std::memcmp(&g, &g1, sizeof g), 0) << i;
+    ASSERT_EQ(std::memcmp(&r, &r1, sizeof r), 0) << i;
+    ++points;
+  }
+  EXPECT_EQ(sys.lookups() - before, uint64_t(points) * 6);
+  EXPECT_EQ(sys.first_lookup_error(), "");
 }
 
 TEST(TextureSystem, ConvertsOncePerContent) {

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <random>
+#include <algorithm>
 
 #include "src/render/renderer.h"
 #include "tests/render/test_scenes.h"
@@ -410,6 +412,89 @@ TEST(PaintedCoatRoughness, WhiteCoatedSlabReturnsWhatAWhiteCoatedDiffuseDoes) {
     // Power: the test sees a gain of 2 %.
     EXPECT_LT(4 * d.std_error, 0.02) << "channel " << c;
   }
+}
+
+// ---- a point's inputs, looked up jointly ----
+
+/// A smooth field of uv that joins every other such field (as image textures laid out alike
+/// do) and counts the lookups that reach it jointly.
+class JoinableField final : public Texture {
+ public:
+  explicit JoinableField(float k) : k_(k) {}
+  Rgb rgb(const TextureContext& c) const override {
+    const float x = scalar(c);
+    return Rgb(x, 0.5f * x, 1.2f - x);  // blue above 1 where x is small: clamped
+  }
+  float scalar(const TextureContext& c) const override {
+    return 0.5f + 0.6f * std::sin(k_ * c.uv.x + 2 * c.uv.y + (c.filter == TextureFilter::coarse ? 0.1f : 0.0f));
+  }
+  bool joins(const Texture& o) const override { return dynamic_cast<const JoinableField*>(&o) != nullptr; }
+  void lookup_joint(const TextureContext& ctx, const TextureRequest* r, int n) const override {
+    joined.fetch_add(n, std::memory_order_relaxed);
+    Texture::lookup_joint(ctx, r, n);
+  }
+  mutable std::atomic<int> joined{0};
+
+ private:
+  float k_;
+};
+
+TEST(PointInputs, EachInputIsWhatItsOwnLookupGivesJoinedOrNot) {
+  // Material::inputs_at looks a point's painted albedo, bump and coat roughness up in one
+  // joint call where the textures join; every result must be what albedo_at,
+  // shading_normal and the roughness input give alone, for any subset asked, and the
+  // inputs not asked keep their constants.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u01(0, 1), e(-1, 1);
+  for (MaterialKind kind : {MaterialKind::subsurface, MaterialKind::coated_diffuse, MaterialKind::diffuse})
+    for (int joinable = 0; joinable < 2; ++joinable) {
+      auto fa = std::make_shared<JoinableField>(3), fb = std::make_shared<JoinableField>(5),
+           fr = std::make_shared<JoinableField>(7);
+      Material m = with_bump(kind, joinable ? std::shared_ptr<const Texture>(fb)
+                                            : std::make_shared<CheckerTexture>(4.0f, Rgb(0.2f), Rgb(0.9f)),
+                             0.05f);
+      m.albedo.texture = fa;
+      m.subsurface.coat = true;
+      (kind == MaterialKind::coated_diffuse ? m.roughness : m.subsurface.coat_roughness).texture = fr;
+      m.finalize();
+      int asked = 0;
+      for (int i = 0; i < 300; ++i) {
+        ShadingPoint sp;
+        sp.ns = normalize(Vec3{e(rng), e(rng), 1});
+        sp.dpdu = normalize(cross(sp.ns, Vec3{0, 1, 0})) * 2.0f;
+        sp.dpdv = cross(sp.ns, sp.dpdu) * 0.5f;
+        sp.uv = {u01(rng), u01(rng)};
+        sp.duvdx = {0.01f * e(rng), 0.01f * e(rng)};
+        sp.duvdy = {0.01f * e(rng), 0.01f * e(rng)};
+        sp.has_uv_derivatives = i % 5 != 0;
+        sp.filter = i % 2 ? TextureFilter::coarse : TextureFilter::fine;
+        const FloatInput* rough = m.coat_roughness_input();
+        for (unsigned which = 0; which <= Material::kAllInputs; ++which) {
+          const Material::PointInputs in = m.inputs_at(sp, which);
+          const Rgb a = which & Material::kAlbedo ? m.albedo_at(sp.texture()) : clamp_albedo(m.albedo.value);
+          const Vec3 n = which & Material::kNormal ? m.shading_normal(sp) : sp.ns;
+          const float r = !rough ? 0.0f
+                          : which & Material::kRoughness ? std::clamp(rough->eval(sp.texture()), 0.0f, 1.0f)
+                                                         : std::clamp(rough->value, 0.0f, 1.0f);
+          ASSERT_EQ(std::memcmp(&in.albedo, &a, sizeof a), 0) << i << " " << which;
+          ASSERT_EQ(std::memcmp(&in.normal, &n, sizeof n), 0) << i << " " << which;
+          ASSERT_EQ(in.roughness, r) << i << " " << which;
+          if (kind == MaterialKind::subsurface && (which & Material::kRoughness)) {
+            EXPECT_EQ(m.subsurface_coat_at(in.roughness)->transmittance(0.6f),
+                      m.subsurface_coat(sp.texture())->transmittance(0.6f));
+          }
+          // The textures that reach a joint call: all those asked when they join.
+          const int n_join = bool(which & Material::kAlbedo) +
+                             bool((which & Material::kNormal) && sp.has_uv_derivatives && joinable) +
+                             bool((which & Material::kRoughness) && rough);
+          asked += n_join >= 2 ? n_join : 0;
+        }
+      }
+      EXPECT_EQ(fa->joined.load() + fb->joined.load() + fr->joined.load(), asked) << int(kind) << " " << joinable;
+      if (kind != MaterialKind::diffuse || joinable) {  // a diffuse with a checker bump joins nothing
+        EXPECT_GT(asked, 0);
+      }
+    }
 }
 
 TEST(CheckerTexture, ParityIsDefinedForUvsBeyondTheIntegerRange) {
