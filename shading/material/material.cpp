@@ -113,22 +113,28 @@ Material::PointInputs Material::inputs_at(const ShadingPoint& sp, unsigned which
   TextureRequest req[3];
   int slot[3];
   int n = 0;
-  if ((which & kAlbedo) && albedo.texture) slot[n] = 0, req[n++] = {albedo.texture.get(), 3, a};
+  if ((which & kAlbedo) && albedo.texture) slot[n] = 0, req[n++] = {albedo.texture.get(), 3, a, nullptr, {}};
   const bool bumped = (which & kNormal) && has_bump() && sp.has_uv_derivatives;
   if (bumped) slot[n] = 1, req[n++] = {bump.texture.get(), 1, &h, &grad, bump_step(sp)};
-  if ((which & kRoughness) && rough && rough->texture) slot[n] = 2, req[n++] = {rough->texture.get(), 1, &r};
-  bool done[3] = {false, false, false};
-  for (int i = 0; i < n; ++i) {
-    if (done[i]) continue;
-    TextureRequest group[3];
-    int k = 0;
-    group[k++] = req[i];
-    for (int j = i + 1; j < n; ++j)
-      if (!done[j] && joins_[slot[i]][slot[j]]) group[k++] = req[j], done[j] = true;
-    if (k == 1)
-      Texture::lookup_one(ctx, group[0]);
-    else
-      group[0].texture->lookup_joint(ctx, group, k);
+  if ((which & kRoughness) && rough && rough->texture) slot[n] = 2, req[n++] = {rough->texture.get(), 1, &r, nullptr, {}};
+  bool all = n > 1;  // the common case: every texture joins the first (one call, no copies)
+  for (int j = 1; j < n; ++j) all = all && joins_[slot[0]][slot[j]];
+  if (all) {
+    req[0].texture->lookup_joint(ctx, req, n);
+  } else {
+    bool done[3] = {false, false, false};
+    for (int i = 0; i < n; ++i) {
+      if (done[i]) continue;
+      TextureRequest group[3];
+      int k = 0;
+      group[k++] = req[i];
+      for (int j = i + 1; j < n; ++j)
+        if (!done[j] && joins_[slot[i]][slot[j]]) group[k++] = req[j], done[j] = true;
+      if (k == 1)
+        Texture::lookup_one(ctx, group[0]);
+      else
+        group[0].texture->lookup_joint(ctx, group, k);
+    }
   }
   if ((which & kAlbedo) && albedo.texture) in.albedo = Rgb(a[0], a[1], a[2]);
   in.albedo = clamp_albedo(in.albedo);

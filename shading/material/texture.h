@@ -36,12 +36,15 @@ class Texture;
 
 /// One texture of a joint lookup (Texture::lookup_joint): what is asked of it and where the
 /// answer goes.
+/// why no default member values: an array of them is built per shading point, and zeroing
+/// it first cost more than the rest of its set-up (an aggregate initializer still zeroes
+/// the members it leaves out).
 struct TextureRequest {
-  const Texture* texture = nullptr;
-  int channels = 1;      ///< 3: a colour (rgb), 1: a scalar (the first channel)
-  float* out = nullptr;  ///< `channels` values
-  Vec2* grad = nullptr;  ///< when given, the scalar's gradient in uv (scalar_gradient)
-  Vec2 step{};           ///< scalar_gradient's difference step (where the texture needs one)
+  const Texture* texture;
+  int channels;  ///< 3: a colour (rgb), 1: a scalar (the first channel)
+  float* out;    ///< `channels` values
+  Vec2* grad;    ///< when not null, the scalar's gradient in uv (scalar_gradient)
+  Vec2 step;     ///< scalar_gradient's difference step (where the texture needs one)
 };
 
 /// A filtered texture in the renderer's working colour space (scene-linear). Thread-safe:

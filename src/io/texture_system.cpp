@@ -353,37 +353,41 @@ class OiioTexture final : public Texture {
       Texture::lookup_joint(ctx, r, n);
       return;
     }
-    float out[texture_tiles::kMaxJoint][3] = {}, dds[texture_tiles::kMaxJoint] = {},
-          ddt[texture_tiles::kMaxJoint] = {};
     for (int k = 0; k < n; ++k) sys_->lookups.add();
-    joint(ctx, r, n, out, dds, ddt);
-    for (int k = 0; k < n; ++k) {
-      for (int c = 0; c < r[k].channels; ++c) r[k].out[c] = out[k][c];
-      if (r[k].grad) *r[k].grad = {dds[k], -ddt[k]};
+    float dds[texture_tiles::kMaxJoint], ddt[texture_tiles::kMaxJoint];
+    if (!joint(ctx, r, n, dds, ddt)) {
+      // Outside every tile, or at a non-finite uv: black, as lookup() leaves it.
+      for (int k = 0; k < n; ++k) {
+        for (int c = 0; c < r[k].channels; ++c) r[k].out[c] = 0;
+        dds[k] = ddt[k] = 0;
+      }
     }
+    for (int k = 0; k < n; ++k)
+      if (r[k].grad) *r[k].grad = {dds[k], -ddt[k]};
   }
 
  private:
-  /// lookup_joint's lookups: the textures of `r` (joined to this one) into out, dds, ddt.
-  void joint(const TextureContext& ctx, const TextureRequest* r, int n, float (*out)[3], float* dds,
-             float* ddt) const {
+  /// lookup_joint's lookups: the textures of `r` (joined to this one) into their requests'
+  /// values and dds, ddt. False when the uv reads black without a lookup.
+  bool joint(const TextureContext& ctx, const TextureRequest* r, int n, float* dds, float* ddt) const {
     const float u = ctx.uv.x, v = ctx.uv.y;
-    if (!std::isfinite(u) || !std::isfinite(v)) return;
+    if (!std::isfinite(u) || !std::isfinite(v)) return false;
     size_t tile = 0;
     float s = u, t = 1.0f - v;  // as lookup()
     if (udim_) {
-      if (!(u >= 0 && u < 10 && v >= 0 && v < float(rows_))) return;
+      if (!(u >= 0 && u < 10 && v >= 0 && v < float(rows_))) return false;
       const int iu = int(u), iv = int(v);
       tile = size_t(iu + 10 * iv);
       s = u - float(iu);
       t = 1.0f - (v - float(iv));
     }
-    if (!tiles_[tile]) return;
+    if (!tiles_[tile]) return false;
     const PerThread& pt = perthread(*sys_);
     texture_tiles::Query q[texture_tiles::kMaxJoint];
     for (int k = 0; k < n; ++k) {
       const auto& tex = static_cast<const OiioTexture&>(*r[k].texture);
-      q[k] = {&tex.files_[tile], r[k].channels, out[k], r[k].grad ? &dds[k] : nullptr, r[k].grad ? &ddt[k] : nullptr};
+      dds[k] = ddt[k] = 0;
+      q[k] = {&tex.files_[tile], r[k].channels, r[k].out, r[k].grad ? &dds[k] : nullptr, r[k].grad ? &ddt[k] : nullptr};
     }
     const bool coarse = ctx.filter == TextureFilter::coarse, large = !coarse && magnified(ctx, sizes_[tile]);
     std::string err;
@@ -395,6 +399,7 @@ class OiioTexture final : public Texture {
                                           -ctx.duvdy.y, err);
     if (!ok)
       for (int k = 0; k < n; ++k) sys_->record_error(err);
+    return true;
   }
 
   void lookup(const TextureContext& ctx, int n, float* out, float* dds = nullptr, float* ddt = nullptr) const {

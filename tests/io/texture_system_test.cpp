@@ -669,7 +669,7 @@ TEST(TextureSystem, JointLookupsEqualTheLookupsOneByOneBitForBit) {
     if (i % 7 == 0) c.uv = {std::round(c.uv.x * 4) / 4, std::round(c.uv.y * 4) / 4};  // tile and texel edges
     float a[3], h, r;
     Vec2 g;
-    const TextureRequest req[3] = {{ta, 3, a}, {tb, 1, &h, &g, {}}, {tr, 1, &r}};
+    const TextureRequest req[3] = {{ta, 3, a, nullptr, {}}, {tb, 1, &h, &g, {}}, {tr, 1, &r, nullptr, {}}};
     ta->lookup_joint(c, req, 3);
     const Rgb a1 = ta->rgb(c);
     Vec2 g1;
