@@ -515,7 +515,12 @@ struct SyntheticFrame {
   std::vector<Vec2> points;
   std::vector<int> ids;
   Image first, second;
-  SyntheticFrame(const std::function<double(double)>& profile, double sigma, uint64_t seed = 7) {
+  /// `rare` > 0: instead of Gaussian noise, each render's pixel is profile(s) times the mean
+  /// of `samples` draws that are 1 - rare * big + big with probability `rare` and
+  /// 1 - rare * big otherwise (mean 1): the heavy-tailed noise of subsurface light that a
+  /// few probes bring from a lit side.
+  SyntheticFrame(const std::function<double(double)>& profile, double sigma, uint64_t seed = 7, double rare = 0,
+                 double big = 0, int samples = 0) {
     seam.a = 0;
     seam.b = 1;
     first = Image(w, w, {"R", "G", "B"});
@@ -535,7 +540,13 @@ struct SyntheticFrame {
       for (int x = 0; x < w; ++x) {
         const double s = x + 0.5 - w / 2.0;
         ids[size_t(y) * w + x] = s < 0 ? 0 : 1;
-        const float l1 = float(profile(s) + sigma * gauss()), l2 = float(profile(s) + sigma * gauss());
+        auto noisy = [&] {
+          if (!(rare > 0)) return float(profile(s) + sigma * gauss());
+          double sum = 0;
+          for (int k = 0; k < samples; ++k) sum += (1 - rare * big) + (uniform() < rare ? big : 0.0);
+          return float(profile(s) * sum / samples);
+        };
+        const float l1 = noisy(), l2 = noisy();
         for (int k = 0; k < 3; ++k) first.pixel(x, y)[k] = l1, second.pixel(x, y)[k] = l2;
       }
   }
@@ -615,6 +626,28 @@ TEST(SeamContrast, StandardErrorMatchesTheScatter) {
   EXPECT_GT(sd, 0.7) << sd;
   EXPECT_LT(sd, 1.35) << sd;
   std::cout << "z over " << n << " noise seeds: mean " << mean << " sd " << sd << "\n";
+}
+
+TEST(SeamContrast, StandardErrorMatchesTheScatterOfHeavyTailedNoise) {
+  // Subsurface noise is heavy-tailed: a pixel's value rests on the few samples whose probes
+  // found a lit side. Each render's pixel here is the mean of 64 samples of which 1 in 500
+  // carries 300 times the mean (most pixels take none): the two renders' variance estimate
+  // of a pixel is then mostly 0 and rarely huge, and the z-scores must still have unit
+  // spread.
+  double sum = 0, sum2 = 0;
+  const int n = 40;
+  for (int k = 0; k < n; ++k) {
+    SyntheticFrame f([](double s) { return 0.4 * std::cos(s / 15.0); }, 0, 300 + uint64_t(k), 0.002, 300, 64);
+    const SeamContrast c = f.contrast();
+    ASSERT_TRUE(c.measurable);
+    sum += c.z;
+    sum2 += c.z * c.z;
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_LT(std::abs(mean), 0.6) << mean;
+  EXPECT_GT(sd, 0.7) << sd;
+  EXPECT_LT(sd, 1.35) << sd;
+  std::cout << "heavy-tailed noise, z over " << n << " seeds: mean " << mean << " sd " << sd << "\n";
 }
 
 TEST(Seams, BadInputExitsTwo) {
