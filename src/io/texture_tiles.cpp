@@ -307,6 +307,21 @@ void blend(const void* const p[4], const size_t at[4], float fx, float fy, float
   dy = wx0 * (t[2][0] - t[0][0]) + fx * (t[3][0] - t[1][0]);
 }
 
+/// `blend` of the four texels from `at0` of one tile (`row` values apart), all present: the
+/// common case, without the texel pointers' arrays and their tests (the same arithmetic).
+template <Format F, int NC>
+void blend_tile(const void* q, size_t at0, size_t nch, size_t row, float fx, float fy, float* v, float& dx,
+                float& dy) {
+  float t[4][NC];
+  const size_t at[4] = {at0, at0 + nch, at0 + row, at0 + row + nch};
+  for (int k = 0; k < 4; ++k)
+    for (int c = 0; c < NC; ++c) t[k][c] = texel(q, F, at[k] + size_t(c));
+  const float wx0 = 1 - fx, wy0 = 1 - fy;
+  for (int c = 0; c < NC; ++c) v[c] = wy0 * (wx0 * t[0][c] + fx * t[1][c]) + fy * (wx0 * t[2][c] + fx * t[3][c]);
+  dx = wy0 * (t[1][0] - t[0][0]) + fy * (t[3][0] - t[2][0]);
+  dy = wx0 * (t[2][0] - t[0][0]) + fx * (t[3][0] - t[1][0]);
+}
+
 /// The k x k texels of `level` from (ix, iy) through the wraps, each from its own tile:
 /// texel (i, j) at p[j k + i] + at[j k + i], p null where the wrap is black. False (and
 /// `error` set) when a tile cannot be read.
@@ -350,23 +365,22 @@ bool probe(const File& f, Memo& memo, Wrap swrap, Wrap twrap, const ProbeAt& a, 
   memo.begin();  // why: the four texels are read after all their tiles are found
   const int level = a.level, ix = a.ix, iy = a.iy;
   const Level& L = f.levels[size_t(level)];
-  const void* p[4] = {nullptr, nullptr, nullptr, nullptr};
-  size_t at[4] = {0, 0, 0, 0};
   const size_t nch = size_t(f.channels);
+  float dx = 0, dy = 0;
   if (in_one_tile(L, ix, iy, 2)) {
     // The common case: all four texels inside the level and in one tile (no wrap).
     int x0 = 0, y0 = 0;
     const void* q = memo.tile(f, level, ix, iy, x0, y0, error);
     if (!q) return false;
-    const size_t row = size_t(L.tile_width) * nch;
-    at[0] = texel_index(L, nch, ix, iy, x0, y0);
-    at[1] = at[0] + nch, at[2] = at[0] + row, at[3] = at[2] + nch;
-    p[0] = p[1] = p[2] = p[3] = q;
-  } else if (!gather(f, memo, swrap, twrap, level, ix, iy, 2, p, at, error)) {
-    return false;
+    const size_t row = size_t(L.tile_width) * nch, at0 = texel_index(L, nch, ix, iy, x0, y0);
+    with_layout(f.format, nc,
+                [&](auto F, auto NC) { blend_tile<F.value, NC.value>(q, at0, nch, row, a.fx, a.fy, v, dx, dy); });
+  } else {
+    const void* p[4] = {nullptr, nullptr, nullptr, nullptr};
+    size_t at[4] = {0, 0, 0, 0};
+    if (!gather(f, memo, swrap, twrap, level, ix, iy, 2, p, at, error)) return false;
+    with_layout(f.format, nc, [&](auto F, auto NC) { blend<F.value, NC.value>(p, at, a.fx, a.fy, v, dx, dy); });
   }
-  float dx = 0, dy = 0;
-  with_layout(f.format, nc, [&](auto F, auto NC) { blend<F.value, NC.value>(p, at, a.fx, a.fy, v, dx, dy); });
   dvds = float(L.width) * dx;
   dvdt = float(L.height) * dy;
   return true;
