@@ -152,9 +152,8 @@ Bsdf Material::bsdf(const PointInputs& in) const {
 }
 
 Bsdf Material::bsdf(const TextureContext& ctx, Rgb a) const {
-  if (kind == MaterialKind::coated_diffuse)
-    return Bsdf::coated_diffuse(a, std::clamp(roughness.eval(ctx), 0.0f, 1.0f), ior);
-  return Bsdf::diffuse(a);
+  const float r = kind == MaterialKind::coated_diffuse ? std::clamp(roughness.eval(ctx), 0.0f, 1.0f) : 0.0f;
+  return bsdf(PointInputs{a, Vec3{}, r});
 }
 
 RgbProfile Material::profile_at(const TextureContext& ctx, Rgb a) const {
@@ -179,7 +178,7 @@ std::optional<DielectricCoat> Material::subsurface_coat_at(float roughness) cons
 
 std::optional<DielectricCoat> Material::subsurface_coat(const TextureContext& ctx) const {
   if (kind != MaterialKind::subsurface || !subsurface.coat) return std::nullopt;
-  return DielectricCoat(std::clamp(subsurface.coat_roughness.eval(ctx), 0.0f, 1.0f), ior);
+  return subsurface_coat_at(subsurface.coat_roughness.eval(ctx));
 }
 
 float Material::coat_exit_normalization(const std::optional<DielectricCoat>& coat) const {
