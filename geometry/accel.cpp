@@ -34,6 +34,9 @@ struct Object {
   RTCScene probe_local = nullptr;
   RTCGeometry probe_top = nullptr;
   int set = -1;
+  /// Accel::curvature of each triangle in the mesh's own space, for a mesh of a subsurface
+  /// set that does not deform (set_probe_set); empty otherwise (computed per query).
+  std::vector<float> curvature;
 };
 
 /// All hits along a probe: the context filter records each candidate and rejects it so
@@ -251,9 +254,29 @@ uint32_t Accel::add_instance(TriangleMesh mesh, std::vector<Trs> steps) {
   return id;
 }
 
+namespace {
+void corners_at(const TriangleMesh& m, uint32_t prim, float time, Vec3 p[3]);
+void normals_at(const TriangleMesh& m, uint32_t prim, float time, Vec3 n[3]);
+float edge_curvature(const Vec3 p[3], const Vec3 n[3]);
+}  // namespace
+
 void Accel::set_probe_set(uint32_t object, uint32_t set) {
   DERMIS_CHECK(object < impl_->objects.size());
-  impl_->objects[object].set = int(set);
+  Object& o = impl_->objects[object];
+  o.set = int(set);
+  // why here: only the shading points of subsurface materials ask (once per camera hit,
+  // 1.3 % of the painted head's render when computed there), and a mesh that does not
+  // deform has the same corners and normals at every time.
+  const TriangleMesh& m = o.mesh;
+  if (m.time_steps() == 1 && !m.corner_normals.empty() && o.curvature.empty()) {
+    o.curvature.resize(m.triangle_count());
+    for (size_t t = 0; t < o.curvature.size(); ++t) {
+      Vec3 p[3], n[3];
+      corners_at(m, uint32_t(t), 0.5f, p);
+      normals_at(m, uint32_t(t), 0.5f, n);
+      o.curvature[t] = edge_curvature(p, n);
+    }
+  }
 }
 
 namespace {
@@ -408,6 +431,20 @@ void corners_at(const TriangleMesh& m, uint32_t prim, float time, Vec3 p[3]) {
   }
 }
 
+/// The largest turn of the unit corner normals per unit length along a triangle's edges;
+/// -1 when it is not finite.
+float edge_curvature(const Vec3 p[3], const Vec3 n[3]) {
+  float kappa = 0;  // why 0, not -1: the corner normals describe the surface
+  for (int k = 0; k < 3; ++k) {
+    int l = (k + 1) % 3;
+    float el2 = length_squared(p[l] - p[k]), a2 = length_squared(n[k]), b2 = length_squared(n[l]);
+    if (!(el2 > 0) || !(a2 > 0) || !(b2 > 0)) continue;
+    float dn = length(n[l] / std::sqrt(b2) - n[k] / std::sqrt(a2));
+    kappa = std::max(kappa, dn / std::sqrt(el2));
+  }
+  return std::isfinite(kappa) ? kappa : -1.0f;
+}
+
 void normals_at(const TriangleMesh& m, uint32_t prim, float time, Vec3 n[3]) {
   size_t i;
   float f;
@@ -496,20 +533,20 @@ float Accel::curvature(uint32_t mesh, uint32_t prim, float time) const {
   const Object& o = impl_->objects[mesh];
   const TriangleMesh& m = o.mesh;
   if (m.corner_normals.empty()) return -1;
-  Vec3 p[3], n[3];
-  corners_at(m, prim, time, p);
-  normals_at(m, prim, time, n);
-  float kappa = 0;  // why 0, not -1: the corner normals describe the surface
-  for (int k = 0; k < 3; ++k) {
-    int l = (k + 1) % 3;
-    float el2 = length_squared(p[l] - p[k]), a2 = length_squared(n[k]), b2 = length_squared(n[l]);
-    if (!(el2 > 0) || !(a2 > 0) || !(b2 > 0)) continue;
-    float dn = length(n[l] / std::sqrt(b2) - n[k] / std::sqrt(a2));
-    kappa = std::max(kappa, dn / std::sqrt(el2));
+  Vec3 p[3];
+  float kappa;
+  if (!o.curvature.empty()) {
+    kappa = o.curvature[prim];
+  } else {
+    Vec3 n[3];
+    corners_at(m, prim, time, p);
+    normals_at(m, prim, time, n);
+    kappa = edge_curvature(p, n);
   }
-  if (!std::isfinite(kappa)) return -1;
+  if (!(kappa >= 0)) return -1;
   if (kappa > 0 && !o.steps.empty()) {
     // Lengths scale with the instance's transform, the normals' turn does not.
+    if (!o.curvature.empty()) corners_at(m, prim, time, p);
     Vec3 e = p[1] - p[0];
     float el = length(e), wl = length(instance_transform(impl_->id, mesh, o, time).vector(e));
     if (el > 0 && wl > 0) kappa *= el / wl;

@@ -41,22 +41,42 @@ TriangleMesh normal_sphere(float r, int n = 24) {
 TEST(Accel, CurvatureIsOneOverTheRadiusOnASphereScaledWithItsInstanceZeroWhereFlatUnknownWhenFaceted) {
   // On a sphere the corner normals are the corners over the radius: |dn| / |dp| = 1 / r on
   // every edge, whatever the tessellation.
-  for (float scale : {1.0f, 3.0f}) {
-    Accel a;
-    if (scale == 1) {
-      a.add(normal_sphere(2));
-    } else {
-      Trs t;
-      t.scale = Vec3(scale);
-      t.translate = Vec3(0.5f, 0, 0);
-      a.add_instance(normal_sphere(2), {t, t});  // two equal motion steps: a still instance
+  // A mesh of a subsurface set has its triangles' curvature computed once (set_probe_set):
+  // the same values exactly.
+  for (bool in_set : {false, true})
+    for (float scale : {1.0f, 3.0f}) {
+      Accel a;
+      uint32_t id;
+      if (scale == 1) {
+        id = a.add(normal_sphere(2));
+      } else {
+        Trs t;
+        t.scale = Vec3(scale);
+        t.translate = Vec3(0.5f, 0, 0);
+        id = a.add_instance(normal_sphere(2), {t, t});  // two equal motion steps: a still instance
+      }
+      if (in_set) a.set_probe_set(id, 0);
+      a.commit();
+      Ray r{{0.3f, 0.2f, 20}, {0, 0, -1}};
+      auto h = a.intersect(r);
+      ASSERT_TRUE(h.has_value());
+      const float k = a.curvature(h->mesh, h->prim, r.time);
+      EXPECT_NEAR(k, 1 / (2 * scale), 1e-4f / scale) << "scale " << scale;
+      if (in_set) {
+        Accel b;  // the same mesh outside any set: computed per query
+        if (scale == 1) {
+          b.add(normal_sphere(2));
+        } else {
+          Trs t;
+          t.scale = Vec3(scale);
+          t.translate = Vec3(0.5f, 0, 0);
+          b.add_instance(normal_sphere(2), {t, t});
+        }
+        b.commit();
+        for (uint32_t prim = 0; prim < uint32_t(a.mesh(id).triangle_count()); ++prim)
+          EXPECT_EQ(a.curvature(id, prim, 0.3f), b.curvature(id, prim, 0.3f)) << prim;
+      }
     }
-    a.commit();
-    Ray r{{0.3f, 0.2f, 20}, {0, 0, -1}};
-    auto h = a.intersect(r);
-    ASSERT_TRUE(h.has_value());
-    EXPECT_NEAR(a.curvature(h->mesh, h->prim, r.time), 1 / (2 * scale), 1e-4f / scale) << "scale " << scale;
-  }
   TriangleMesh flat = unit_square_z0();
   flat.corner_normals.assign(6, Vec3(0, 0, 1));
   TriangleMesh faceted = normal_sphere(2);
