@@ -367,75 +367,75 @@ class OiioTexture final : public Texture {
   }
 
  private:
-  /// lookup_joint's lookups: the textures of `r` (joined to this one) into their requests'
-  /// values and dds, ddt. False when the uv reads black without a lookup.
-  bool joint(const TextureContext& ctx, const TextureRequest* r, int n, float* dds, float* ddt) const {
-    const float u = ctx.uv.x, v = ctx.uv.y;
+  /// Where a uv reads: the UDIM tile (0 for a single file) and OpenImageIO's (s, t) within
+  /// it. False where the texture is black without a lookup: a non-finite uv, a uv outside
+  /// every tile, an unpainted tile.
+  bool locate(Vec2 uv, size_t& tile, float& s, float& t) const {
+    const float u = uv.x, v = uv.y;
     if (!std::isfinite(u) || !std::isfinite(v)) return false;
-    size_t tile = 0;
-    float s = u, t = 1.0f - v;  // as lookup()
+    tile = 0;
+    s = u, t = 1.0f - v;  // OIIO's t runs top-down; OBJ's v runs up
     if (udim_) {
+      // Mari tiles: 1001 + floor(u) + 10 floor(v), u in [0, 10), v >= 0; outside any
+      // tile (or in an unpainted one) the texture is black.
       if (!(u >= 0 && u < 10 && v >= 0 && v < float(rows_))) return false;
       const int iu = int(u), iv = int(v);
       tile = size_t(iu + 10 * iv);
       s = u - float(iu);
       t = 1.0f - (v - float(iv));
     }
-    if (!tiles_[tile]) return false;
-    const PerThread& pt = perthread(*sys_);
+    return tiles_[tile] != nullptr;
+  }
+
+  /// The kernel the context asks for (coarse, magnified or minified: TextureFilter), over
+  /// the files of `q` (`tile`'s of this texture or of textures joined to it), one error
+  /// recorded per file when a tile cannot be read; `memo` is the calling thread's.
+  void filter(const TextureContext& ctx, size_t tile, float s, float t, const texture_tiles::Query* q, int n,
+              texture_tiles::Memo& memo) const {
+    const bool coarse = ctx.filter == TextureFilter::coarse, large = !coarse && magnified(ctx, sizes_[tile]);
+    std::string err;
+    const bool ok =
+        coarse  ? texture_tiles::bilinear(q, n, memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
+                                          -ctx.duvdy.y, err)
+        : large ? texture_tiles::bicubic(q, n, memo, wrap_, wrap_, s, t, err)
+                : texture_tiles::filtered(q, n, memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
+                                          -ctx.duvdy.y, err);
+    if (!ok)
+      for (int k = 0; k < n; ++k) sys_->record_error(err);
+  }
+
+  /// lookup_joint's lookups: the textures of `r` (joined to this one) into their requests'
+  /// values and dds, ddt. False when the uv reads black without a lookup.
+  bool joint(const TextureContext& ctx, const TextureRequest* r, int n, float* dds, float* ddt) const {
+    size_t tile;
+    float s, t;
+    if (!locate(ctx.uv, tile, s, t)) return false;
     texture_tiles::Query q[texture_tiles::kMaxJoint];
     for (int k = 0; k < n; ++k) {
       const auto& tex = static_cast<const OiioTexture&>(*r[k].texture);
       dds[k] = ddt[k] = 0;
       q[k] = {&tex.files_[tile], r[k].channels, r[k].out, r[k].grad ? &dds[k] : nullptr, r[k].grad ? &ddt[k] : nullptr};
     }
-    const bool coarse = ctx.filter == TextureFilter::coarse, large = !coarse && magnified(ctx, sizes_[tile]);
-    std::string err;
-    const bool ok =
-        coarse  ? texture_tiles::bilinear(q, n, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
-                                          -ctx.duvdy.y, err)
-        : large ? texture_tiles::bicubic(q, n, *pt.memo, wrap_, wrap_, s, t, err)
-                : texture_tiles::filtered(q, n, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
-                                          -ctx.duvdy.y, err);
-    if (!ok)
-      for (int k = 0; k < n; ++k) sys_->record_error(err);
+    filter(ctx, tile, s, t, q, n, *perthread(*sys_).memo);
     return true;
   }
 
   void lookup(const TextureContext& ctx, int n, float* out, float* dds = nullptr, float* ddt = nullptr) const {
     sys_->lookups.add();
-    const float u = ctx.uv.x, v = ctx.uv.y;
-    if (!std::isfinite(u) || !std::isfinite(v)) return;
-    size_t tile = 0;
-    float s = u, t = 1.0f - v;  // OIIO's t runs top-down; OBJ's v runs up
-    if (udim_) {
-      // Mari tiles: 1001 + floor(u) + 10 floor(v), u in [0, 10), v >= 0; outside any
-      // tile (or in an unpainted one) the texture is black.
-      if (!(u >= 0 && u < 10 && v >= 0 && v < float(rows_))) return;
-      const int iu = int(u), iv = int(v);
-      tile = size_t(iu + 10 * iv);
-      s = u - float(iu);
-      t = 1.0f - (v - float(iv));
-    }
-    OIIO::TextureSystem::TextureHandle* h = tiles_[tile];
-    if (!h) return;
+    size_t tile;
+    float s, t;
+    if (!locate(ctx.uv, tile, s, t)) return;
     const PerThread& pt = perthread(*sys_);
     const texture_tiles::File& file = files_[tile];
-    const bool coarse = ctx.filter == TextureFilter::coarse, large = !coarse && magnified(ctx, sizes_[tile]);
     if (file.handle) {
-      std::string err;
-      const bool ok =
-          coarse  ? texture_tiles::bilinear(file, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
-                                            -ctx.duvdy.y, n, out, dds, ddt, err)
-          : large ? texture_tiles::bicubic(file, *pt.memo, wrap_, wrap_, s, t, n, out, dds, ddt, err)
-                  : texture_tiles::filtered(file, *pt.memo, wrap_, wrap_, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x,
-                                            -ctx.duvdy.y, n, out, dds, ddt, err);
-      if (!ok) sys_->record_error(err);
+      const texture_tiles::Query q{&file, n, out, dds, ddt};
+      filter(ctx, tile, s, t, &q, 1, *pt.memo);
       return;
     }
+    const bool coarse = ctx.filter == TextureFilter::coarse, large = !coarse && magnified(ctx, sizes_[tile]);
     OIIO::TextureOpt opt = coarse ? coarse_ : large ? magnified_ : minified_;
     OIIO::TextureSystem* ts = sys_->ts;
-    if (!ts->texture(h, pt.ts, opt, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt)) {
+    if (!ts->texture(tiles_[tile], pt.ts, opt, s, t, ctx.duvdx.x, -ctx.duvdx.y, ctx.duvdy.x, -ctx.duvdy.y, n, out, dds, ddt)) {
       for (int i = 0; i < n; ++i) out[i] = 0;
       if (dds) *dds = 0;
       if (ddt) *ddt = 0;
