@@ -408,6 +408,18 @@ bool failed(const Query* q, int nq) {
   return false;
 }
 
+/// Every file of `q` probed at `a` into its results; every query failed (0) when a tile
+/// cannot be read.
+bool probe_each(const Query* q, int nq, Memo& memo, Wrap swrap, Wrap twrap, const ProbeAt& a, std::string& error) {
+  for (int k = 0; k < nq; ++k) {
+    const File& f = *q[k].file;
+    float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
+    if (!probe(f, memo, swrap, twrap, a, std::min(q[k].n, f.channels), v, dvds, dvdt, error)) return failed(q, nq);
+    finish(f, q[k].n, v, dvds, dvdt, q[k].out, q[k].dds, q[k].ddt);
+  }
+  return true;
+}
+
 }  // namespace
 
 bool same_levels(const File& a, const File& b) {
@@ -432,14 +444,7 @@ bool bilinear(const Query* q, int nq, Memo& memo, Wrap swrap, Wrap twrap, float 
   const int last = int(f.levels.size()) - 1;
   // A NaN width (a degenerate footprint) stays at the finest level, as `filtered` does.
   while (level < last && w * f.levels[size_t(level)].scale > 1.0f) ++level;
-  const ProbeAt a = probe_at(f, level, s, t);
-  for (int k = 0; k < nq; ++k) {
-    const File& fk = *q[k].file;
-    float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
-    if (!probe(fk, memo, swrap, twrap, a, std::min(q[k].n, fk.channels), v, dvds, dvdt, error)) return failed(q, nq);
-    finish(fk, q[k].n, v, dvds, dvdt, q[k].out, q[k].dds, q[k].ddt);
-  }
-  return true;
+  return probe_each(q, nq, memo, swrap, twrap, probe_at(f, level, s, t), error);
 }
 
 bool bilinear(const File& f, Memo& memo, Wrap swrap, Wrap twrap, float s, float t, float dsdx, float dtdx,
@@ -567,15 +572,7 @@ bool filtered(const Query* q, int nq, Memo& memo, Wrap swrap, Wrap twrap, float 
     // Both axes within a texel of the finest level: what the general case below computes
     // then (level 0 alone, one probe at (s, t)), without its set-up (a third of such a
     // lookup's time alone in a loop).
-    const ProbeAt a = probe_at(f, 0, s, t);
-    for (int k = 0; k < nq; ++k) {
-      const File& fk = *q[k].file;
-      float v[4] = {0, 0, 0, 0}, dvds = 0, dvdt = 0;
-      if (!probe(fk, memo, swrap, twrap, a, std::min(q[k].n, fk.channels), v, dvds, dvdt, error))
-        return failed(q, nq);
-      finish(fk, q[k].n, v, dvds, dvdt, q[k].out, q[k].dds, q[k].ddt);
-    }
-    return true;
+    return probe_each(q, nq, memo, swrap, twrap, probe_at(f, 0, s, t), error);
   }
   // The major axis (in s, t and in texels of the finest level) and the footprint's width
   // across it (the parallelogram's area over the major axis' length).
