@@ -255,31 +255,6 @@ uint32_t Accel::add_instance(TriangleMesh mesh, std::vector<Trs> steps) {
 }
 
 namespace {
-void corners_at(const TriangleMesh& m, uint32_t prim, float time, Vec3 p[3]);
-void normals_at(const TriangleMesh& m, uint32_t prim, float time, Vec3 n[3]);
-float edge_curvature(const Vec3 p[3], const Vec3 n[3]);
-}  // namespace
-
-void Accel::set_probe_set(uint32_t object, uint32_t set) {
-  DERMIS_CHECK(object < impl_->objects.size());
-  Object& o = impl_->objects[object];
-  o.set = int(set);
-  // why here: only the shading points of subsurface materials ask (once per camera hit,
-  // 1.3 % of the painted head's render when computed there), and a mesh that does not
-  // deform has the same corners and normals at every time.
-  const TriangleMesh& m = o.mesh;
-  if (m.time_steps() == 1 && !m.corner_normals.empty() && o.curvature.empty()) {
-    o.curvature.resize(m.triangle_count());
-    for (size_t t = 0; t < o.curvature.size(); ++t) {
-      Vec3 p[3], n[3];
-      corners_at(m, uint32_t(t), 0.5f, p);
-      normals_at(m, uint32_t(t), 0.5f, n);
-      o.curvature[t] = edge_curvature(p, n);
-    }
-  }
-}
-
-namespace {
 
 /// A box holding object `o` at every time (Accel::probe_set_bounds).
 void grow_by_object(const Object& o, Vec3& lo, Vec3& hi) {
@@ -458,6 +433,25 @@ void normals_at(const TriangleMesh& m, uint32_t prim, float time, Vec3 n[3]) {
 }
 
 }  // namespace
+
+void Accel::set_probe_set(uint32_t object, uint32_t set) {
+  DERMIS_CHECK(object < impl_->objects.size());
+  Object& o = impl_->objects[object];
+  o.set = int(set);
+  // why here: only the shading points of subsurface materials ask (once per camera hit,
+  // 1.3 % of the painted head's render when computed there), and a mesh that does not
+  // deform has the same corners and normals at every time.
+  const TriangleMesh& m = o.mesh;
+  if (m.time_steps() == 1 && !m.corner_normals.empty() && o.curvature.empty()) {
+    o.curvature.resize(m.triangle_count());
+    for (size_t t = 0; t < o.curvature.size(); ++t) {
+      Vec3 p[3], n[3];
+      corners_at(m, uint32_t(t), 0.5f, p);
+      normals_at(m, uint32_t(t), 0.5f, n);
+      o.curvature[t] = edge_curvature(p, n);
+    }
+  }
+}
 
 SurfacePoint Accel::surface(const Hit& hit, const Ray& ray) const {
   DERMIS_CHECK(hit.light < 0 && hit.mesh < impl_->objects.size());
