@@ -340,15 +340,16 @@ Scatter scatter_subsurface(const RenderScene& s, const Material& m, const Shadin
     return float(double(lum[i]) / lum_sum);
   };
   // why kept: the hit the path continues from is one of these; its bumped frame and its
-  // coat (a bump and a roughness lookup when painted) are not looked up twice.
+  // coat are not made twice (nor, with one hit shaded, where add_entry did not look them
+  // up, its bump and roughness).
   struct ExitAt {
     Frame frame;
     std::optional<ExitCoat> coat;  ///< looked up for the hits that take a light sample
   };
   static thread_local std::vector<ExitAt> exits;
   exits.clear();
-  // why a loop of its own: the lookups one after another, not each between two shadow rays,
-  // keep the texture code and its tiles hot.
+  // why a loop of its own: with one hit shaded the lookups one after another, not each
+  // between two shadow rays, keep the texture code and its tiles hot.
   for (const Shaded& sh : shaded) {
     const ProbeHit& h = hits[sh.i];
     ExitAt& e = exits.emplace_back();
